@@ -1,0 +1,34 @@
+# The Python extension segstereo._core. pip install . builds it through
+# scikit-build-core (pyproject.toml); a plain CMake build can too with
+# -DSEGSTEREO_BUILD_PYTHON=ON.
+find_package(Python 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+
+python_add_library(_core MODULE WITH_SOABI
+  module.cpp
+  numpy_convert.cpp
+)
+target_link_libraries(_core PRIVATE segstereo::segstereo pybind11::headers)
+target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+if(TARGET segstereo_hdl)
+  target_link_libraries(_core PRIVATE segstereo_hdl)
+endif()
+
+if(SKBUILD)
+  install(TARGETS _core LIBRARY DESTINATION segstereo)
+endif()
+
+# Dev builds: assemble an importable package in <build>/python/segstereo (the
+# sources symlinked, the extension beside them): PYTHONPATH=<build>/python.
+if(NOT SKBUILD)
+  set(_pkg_dir ${CMAKE_BINARY_DIR}/python/segstereo)
+  file(MAKE_DIRECTORY ${_pkg_dir})
+  file(GLOB _py_entries CONFIGURE_DEPENDS LIST_DIRECTORIES true
+       RELATIVE ${PROJECT_SOURCE_DIR}/python/segstereo ${PROJECT_SOURCE_DIR}/python/segstereo/*)
+  foreach(_e ${_py_entries})
+    if(NOT _e MATCHES "__pycache__|\\.so$")
+      file(CREATE_LINK ${PROJECT_SOURCE_DIR}/python/segstereo/${_e} ${_pkg_dir}/${_e} SYMBOLIC)
+    endif()
+  endforeach()
+  set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${_pkg_dir})
+endif()

@@ -1,0 +1,56 @@
+// numpy <-> segstereo image conversion shared by every bindings file.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <string>
+
+#include "segstereo/image.hpp"
+
+namespace segstereo::py_bind {
+
+namespace py = pybind11;
+
+// pybind11 builds modules with hidden visibility; match it for types holding py objects.
+#pragma GCC visibility push(hidden)
+
+// A numpy array viewed as an ImageView. Holds a reference to the array (or to
+// a contiguous copy when the pixels within a row are not contiguous, e.g. a
+// horizontally flipped view), so the view stays valid while this lives.
+// Row strides of any sign are used as they are: no copy for contiguous or
+// row-strided input.
+struct ArrayImage {
+  py::array array;  // keeps the memory alive
+  ImageView view;
+};
+
+// Accepts a 2-D (H, W) or 3-D (H, W, C) array. `allowed` lists the accepted
+// dtypes for the error message. Throws TypeError/ValueError (via TypeMismatch /
+// InvalidArgument) that name `what` and say what is allowed.
+ArrayImage ToImageView(const py::handle& obj, const char* what, bool allow_float = false);
+// Input images: uint8/uint16, 1/3/4 channels, non-empty.
+ArrayImage ToInputImage(const py::handle& obj, const char* what);
+
+// Moves an Image into a numpy array without copying: (H, W) when it has one
+// channel, (H, W, C) otherwise.
+template <class T>
+py::array_t<T> ToNumpy(Image<T>&& image) {
+  const py::ssize_t h = image.height(), w = image.width(), c = image.channels();
+  auto* samples = new std::vector<T>(image.Release());
+  py::capsule owner(samples, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  if (c == 1)
+    return py::array_t<T>({h, w}, {static_cast<py::ssize_t>(sizeof(T)) * w, static_cast<py::ssize_t>(sizeof(T))},
+                          samples->data(), owner);
+  return py::array_t<T>({h, w, c},
+                        {static_cast<py::ssize_t>(sizeof(T)) * w * c, static_cast<py::ssize_t>(sizeof(T)) * c,
+                         static_cast<py::ssize_t>(sizeof(T))},
+                        samples->data(), owner);
+}
+
+// Converts segstereo exceptions to ValueError / TypeError / OSError.
+void RegisterExceptions(py::module_& m);
+
+#pragma GCC visibility pop
+
+}  // namespace segstereo::py_bind

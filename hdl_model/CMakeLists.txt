@@ -1,0 +1,1 @@
+# Cycle-level hardware model: see issue 5 / docs/HARDWARE.md.

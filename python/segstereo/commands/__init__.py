@@ -1,0 +1,1 @@
+"""Subcommands of the segstereo console command (see segstereo.cli)."""

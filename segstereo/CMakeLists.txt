@@ -1,0 +1,30 @@
+# The segstereo library: one stage per file (see DEVELOPERS.md for the map).
+set(SEGSTEREO_SOURCES
+  src/image.cpp
+)
+
+add_library(segstereo ${SEGSTEREO_SOURCES})
+add_library(segstereo::segstereo ALIAS segstereo)
+target_include_directories(segstereo PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_features(segstereo PUBLIC cxx_std_17)
+target_compile_options(segstereo PRIVATE ${SEGSTEREO_WARNINGS})
+if(SEGSTEREO_NATIVE)
+  target_compile_options(segstereo PRIVATE -march=native)
+endif()
+# OpenCV only appears in the implementation (image codecs, the SGBM baseline);
+# the public headers use segstereo's own Image types.
+target_link_libraries(segstereo
+  PUBLIC Eigen3::Eigen Threads::Threads
+  PRIVATE ${OpenCV_LIBS} Boost::boost)
+target_include_directories(segstereo SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+set_target_properties(segstereo PROPERTIES EXPORT_NAME segstereo)
+
+if(NOT SKBUILD)
+  install(TARGETS segstereo EXPORT segstereoTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY include/segstereo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endif()

@@ -1,0 +1,81 @@
+#include "segstereo/image.hpp"
+
+#include <cstring>
+#include <sstream>
+
+namespace segstereo {
+
+std::size_t BytesPerSample(PixelType type) {
+  switch (type) {
+    case PixelType::kU8: return 1;
+    case PixelType::kU16: return 2;
+    case PixelType::kI32: return 4;
+    case PixelType::kF32: return 4;
+  }
+  throw InvalidArgument("BytesPerSample: unknown pixel type");
+}
+
+const char* PixelTypeName(PixelType type) {
+  switch (type) {
+    case PixelType::kU8: return "uint8";
+    case PixelType::kU16: return "uint16";
+    case PixelType::kI32: return "int32";
+    case PixelType::kF32: return "float32";
+  }
+  return "unknown";
+}
+
+std::string ImageView::Describe() const {
+  std::ostringstream s;
+  s << width << "x" << height << "x" << channels << " " << PixelTypeName(type);
+  return s.str();
+}
+
+void CheckInputImage(const ImageView& view, const char* what) {
+  if (view.width <= 0 || view.height <= 0)
+    throw InvalidArgument(std::string(what) + ": image is empty (" + std::to_string(view.width) + "x" +
+                          std::to_string(view.height) + "); width and height must be at least 1");
+  if (view.data == nullptr) throw InvalidArgument(std::string(what) + ": image has no data");
+  if (view.type != PixelType::kU8 && view.type != PixelType::kU16)
+    throw TypeMismatch(std::string(what) + ": pixel type " + PixelTypeName(view.type) +
+                       " is not supported; allowed: uint8 or uint16");
+  if (view.channels != 1 && view.channels != 3 && view.channels != 4)
+    throw TypeMismatch(std::string(what) + ": " + std::to_string(view.channels) +
+                       " channels is not supported; allowed: 1 (grey), 3 (RGB/BGR) or 4 (alpha dropped)");
+  const std::ptrdiff_t row_bytes =
+      static_cast<std::ptrdiff_t>(view.width) * view.channels * static_cast<std::ptrdiff_t>(BytesPerSample(view.type));
+  const std::ptrdiff_t abs_stride = view.stride < 0 ? -view.stride : view.stride;
+  if (view.height > 1 && abs_stride < row_bytes)
+    throw InvalidArgument(std::string(what) + ": row stride " + std::to_string(view.stride) +
+                          " bytes is smaller than a row (" + std::to_string(row_bytes) + " bytes)");
+}
+
+void CheckSameShape(const ImageView& a, const ImageView& b, const char* what_a, const char* what_b) {
+  if (a.width != b.width || a.height != b.height)
+    throw InvalidArgument(std::string(what_a) + " and " + what_b + " must have the same size, got " +
+                          a.Describe() + " and " + b.Describe());
+  if (a.channels != b.channels)
+    throw InvalidArgument(std::string(what_a) + " and " + what_b + " must have the same channel count, got " +
+                          a.Describe() + " and " + b.Describe());
+  if (a.type != b.type)
+    throw InvalidArgument(std::string(what_a) + " and " + what_b + " must have the same pixel type, got " +
+                          a.Describe() + " and " + b.Describe());
+}
+
+template <class T>
+Image<T> CopyToImage(const ImageView& view) {
+  if (view.type != PixelTypeOf<T>())
+    throw TypeMismatch(std::string("CopyToImage: view holds ") + PixelTypeName(view.type) + ", expected " +
+                       PixelTypeName(PixelTypeOf<T>()));
+  Image<T> out(view.width, view.height, view.channels);
+  const std::size_t row_bytes = static_cast<std::size_t>(out.stride_bytes());
+  for (int y = 0; y < view.height; ++y) std::memcpy(out.row(y), view.row<T>(y), row_bytes);
+  return out;
+}
+
+template Image<std::uint8_t> CopyToImage<std::uint8_t>(const ImageView&);
+template Image<std::uint16_t> CopyToImage<std::uint16_t>(const ImageView&);
+template Image<std::int32_t> CopyToImage<std::int32_t>(const ImageView&);
+template Image<float> CopyToImage<float>(const ImageView&);
+
+}  // namespace segstereo
