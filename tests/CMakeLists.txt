@@ -15,3 +15,9 @@ function(segstereo_add_test name)
 endfunction()
 
 segstereo_add_test(test_image cpp/test_image.cpp)
+
+# Install + find_package(segstereo) from a downstream project.
+add_test(NAME install_consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -P ${PROJECT_SOURCE_DIR}/tests/consumer/run_consumer_test.cmake)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
