@@ -1,6 +1,11 @@
 # The segstereo library: one stage per file (see DEVELOPERS.md for the map).
 set(SEGSTEREO_SOURCES
   src/image.cpp
+  # matcher stages (issue 4)
+  src/plane_fit.cpp
+  src/segment_matcher.cpp
+  src/segment_graph.cpp
+  src/rasterizer.cpp
 )
 
 add_library(segstereo ${SEGSTEREO_SOURCES})

@@ -15,6 +15,10 @@ function(segstereo_add_test name)
 endfunction()
 
 segstereo_add_test(test_image cpp/test_image.cpp)
+segstereo_add_test(test_plane_fit cpp/test_plane_fit.cpp)
+segstereo_add_test(test_segment_matcher cpp/test_segment_matcher.cpp)
+segstereo_add_test(test_segment_graph cpp/test_segment_graph.cpp)
+segstereo_add_test(test_rasterizer cpp/test_rasterizer.cpp)
 
 # Install + find_package(segstereo) from a downstream project.
 add_test(NAME install_consumer

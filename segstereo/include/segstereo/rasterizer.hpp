@@ -1,0 +1,37 @@
+// Dense output: paints each segment's spans with its plane (sub-pixel by
+// construction), or with a per-segment value.
+#pragma once
+
+#include <limits>
+#include <vector>
+
+#include "segstereo/image.hpp"
+#include "segstereo/plane_fit.hpp"
+#include "segstereo/segment.hpp"
+
+namespace segstereo {
+
+struct RasterOptions {
+  // Painted disparities are clamped to [min_disparity, max_disparity]
+  // (a plane extrapolated over a filled segment must not leave the search
+  // range). max_disparity = +inf: no upper clamp.
+  double min_disparity = 0.0;
+  double max_disparity = std::numeric_limits<double>::infinity();
+
+  void Check() const;
+};
+
+// Disparity at pixel centres, +inf for pixels of segments without a valid
+// plane. Segments need their spans (SegmenterOptions::keep_spans).
+// planes[i] belongs to segments[i].
+DisparityImage PaintDisparity(const std::vector<Segment>& segments, const std::vector<Plane>& planes, int width,
+                              int height, const RasterOptions& options);
+
+// Paints a per-segment float value (e.g. confidence); `fill` elsewhere.
+Image<float> PaintSegmentValues(const std::vector<Segment>& segments, const std::vector<float>& values, int width,
+                                int height, float fill);
+
+// Segment ids per pixel, -1 where no span covers the pixel.
+LabelImage PaintLabels(const std::vector<Segment>& segments, int width, int height);
+
+}  // namespace segstereo

@@ -1,0 +1,78 @@
+#include "segstereo/rasterizer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "segstereo/errors.hpp"
+
+namespace segstereo {
+
+void RasterOptions::Check() const {
+  if (!std::isfinite(min_disparity))
+    throw InvalidArgument("RasterOptions.min_disparity must be finite, got " + std::to_string(min_disparity));
+  if (std::isnan(max_disparity) || max_disparity < min_disparity)
+    throw InvalidArgument("RasterOptions.max_disparity must be >= min_disparity");
+}
+
+namespace {
+
+void CheckSpan(const Span& s, int width, int height, std::int32_t id) {
+  if (s.y < 0 || s.y >= height || s.x0 < 0 || s.x1 > width || s.x0 >= s.x1)
+    throw InvalidArgument("rasterizer: segment " + std::to_string(id) + " has span (y=" + std::to_string(s.y) +
+                          ", x0=" + std::to_string(s.x0) + ", x1=" + std::to_string(s.x1) +
+                          ") outside the " + std::to_string(width) + "x" + std::to_string(height) + " image");
+}
+
+void CheckSizes(std::size_t segments, std::size_t values, const char* what) {
+  if (segments != values)
+    throw InvalidArgument(std::string("rasterizer: ") + what + " has " + std::to_string(values) +
+                          " entries for " + std::to_string(segments) + " segments");
+}
+
+}  // namespace
+
+DisparityImage PaintDisparity(const std::vector<Segment>& segments, const std::vector<Plane>& planes, int width,
+                              int height, const RasterOptions& options) {
+  options.Check();
+  CheckSizes(segments.size(), planes.size(), "planes");
+  DisparityImage out(width, height, 1, std::numeric_limits<float>::infinity());
+  const double lo = options.min_disparity, hi = options.max_disparity;
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const Plane& p = planes[i];
+    if (!p.valid) continue;
+    for (const Span& s : segments[i].spans) {
+      CheckSpan(s, width, height, segments[i].id);
+      float* row = out.row(s.y);
+      // Incremental evaluation along the span would accumulate rounding;
+      // a*x + (b*y + c) per pixel is exact enough and still vectorises.
+      const double base = p.b * s.y + p.c;
+      for (int x = s.x0; x < s.x1; ++x) row[x] = static_cast<float>(std::clamp(p.a * x + base, lo, hi));
+    }
+  }
+  return out;
+}
+
+Image<float> PaintSegmentValues(const std::vector<Segment>& segments, const std::vector<float>& values, int width,
+                                int height, float fill) {
+  CheckSizes(segments.size(), values.size(), "values");
+  Image<float> out(width, height, 1, fill);
+  for (std::size_t i = 0; i < segments.size(); ++i)
+    for (const Span& s : segments[i].spans) {
+      CheckSpan(s, width, height, segments[i].id);
+      std::fill(out.row(s.y) + s.x0, out.row(s.y) + s.x1, values[i]);
+    }
+  return out;
+}
+
+LabelImage PaintLabels(const std::vector<Segment>& segments, int width, int height) {
+  LabelImage out(width, height, 1, -1);
+  for (const Segment& seg : segments)
+    for (const Span& s : seg.spans) {
+      CheckSpan(s, width, height, seg.id);
+      std::fill(out.row(s.y) + s.x0, out.row(s.y) + s.x1, seg.id);
+    }
+  return out;
+}
+
+}  // namespace segstereo

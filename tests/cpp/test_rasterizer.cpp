@@ -1,0 +1,73 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "segment_builder.hpp"
+#include "segstereo/errors.hpp"
+#include "segstereo/rasterizer.hpp"
+
+namespace segstereo {
+namespace {
+
+using testing::MakeSegment;
+
+TEST(Rasterizer, PaintsPlanesAtPixelCentresAndInfElsewhere) {
+  // An L-shaped segment and a second one; pixel (0,0) belongs to none.
+  std::vector<Segment> segs{
+      MakeSegment(0, {{0, 1, 5}, {1, 1, 2}, {2, 1, 2}}, {1, 1, 1}),
+      MakeSegment(1, {{1, 2, 5}, {2, 2, 5}}, {1, 1, 1}),
+  };
+  Plane p0;
+  p0.valid = true;
+  p0.a = 0.5;
+  p0.b = 0.25;
+  p0.c = 3;
+  Plane p1;  // invalid: stays +inf
+  RasterOptions o;
+  DisparityImage d = PaintDisparity(segs, {p0, p1}, 5, 3, o);
+  EXPECT_TRUE(std::isinf(d.at(0, 0)));
+  EXPECT_FLOAT_EQ(d.at(4, 0), 5.0f);
+  EXPECT_FLOAT_EQ(d.at(1, 2), 4.0f);
+  EXPECT_TRUE(std::isinf(d.at(3, 1)));
+  LabelImage labels = PaintLabels(segs, 5, 3);
+  EXPECT_EQ(labels.at(0, 0), -1);
+  EXPECT_EQ(labels.at(1, 1), 0);
+  EXPECT_EQ(labels.at(4, 2), 1);
+  // Every painted pixel equals its segment's plane at that pixel.
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 5; ++x) {
+      if (labels.at(x, y) == 0) {
+        EXPECT_FLOAT_EQ(d.at(x, y), static_cast<float>(p0(x, y)));
+      }
+    }
+}
+
+TEST(Rasterizer, ClampsToTheSearchRange) {
+  std::vector<Segment> segs{MakeSegment(0, {{0, 0, 10}}, {1, 1, 1})};
+  Plane p;
+  p.valid = true;
+  p.a = 2;
+  p.c = -4;
+  RasterOptions o;
+  o.max_disparity = 10;
+  DisparityImage d = PaintDisparity(segs, {p}, 10, 1, o);
+  EXPECT_FLOAT_EQ(d.at(0, 0), 0.0f);
+  EXPECT_FLOAT_EQ(d.at(3, 0), 2.0f);
+  EXPECT_FLOAT_EQ(d.at(9, 0), 10.0f);
+}
+
+TEST(Rasterizer, ValuesAndErrors) {
+  std::vector<Segment> segs{MakeSegment(0, {{0, 0, 2}}, {1, 1, 1})};
+  Image<float> v = PaintSegmentValues(segs, {0.5f}, 3, 1, -1.0f);
+  EXPECT_FLOAT_EQ(v.at(1, 0), 0.5f);
+  EXPECT_FLOAT_EQ(v.at(2, 0), -1.0f);
+  EXPECT_THROW(PaintSegmentValues(segs, {}, 3, 1, 0.f), InvalidArgument);
+  EXPECT_THROW(PaintLabels(segs, 1, 1), InvalidArgument);  // span outside the image
+  RasterOptions bad;
+  bad.min_disparity = 5;
+  bad.max_disparity = 1;
+  EXPECT_THROW(bad.Check(), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace segstereo
