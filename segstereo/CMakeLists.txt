@@ -6,6 +6,8 @@ set(SEGSTEREO_SOURCES
   src/segment_matcher.cpp
   src/segment_graph.cpp
   src/rasterizer.cpp
+  src/census.cpp
+  src/refiner.cpp
 )
 
 add_library(segstereo ${SEGSTEREO_SOURCES})

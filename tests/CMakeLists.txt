@@ -19,6 +19,7 @@ segstereo_add_test(test_plane_fit cpp/test_plane_fit.cpp)
 segstereo_add_test(test_segment_matcher cpp/test_segment_matcher.cpp)
 segstereo_add_test(test_segment_graph cpp/test_segment_graph.cpp)
 segstereo_add_test(test_rasterizer cpp/test_rasterizer.cpp)
+segstereo_add_test(test_refiner cpp/test_refiner.cpp)
 
 # Install + find_package(segstereo) from a downstream project.
 add_test(NAME install_consumer

@@ -1,0 +1,52 @@
+// Census transforms as comparison patterns: bit k of a pixel's descriptor is
+// I(p + o1_k) < I(p + o2_k). The classic census compares every window pixel
+// with the centre (o2 = 0); sparse and GACT patterns (comparison pairs chosen
+// by a genetic algorithm, Ahlberg et al. 2019/2020) are other pair lists.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "segstereo/image.hpp"
+
+namespace segstereo {
+
+struct CensusPair {
+  int dx1 = 0, dy1 = 0, dx2 = 0, dy2 = 0;  // offsets of the two compared pixels
+  bool operator==(const CensusPair& o) const {
+    return dx1 == o.dx1 && dy1 == o.dy1 && dx2 == o.dx2 && dy2 == o.dy2;
+  }
+};
+
+struct CensusPattern {
+  std::vector<CensusPair> pairs;  // 1 .. 64 comparisons (one 64-bit word)
+  std::string name;
+  int radius_x() const;  // largest |dx| over the pairs
+  int radius_y() const;  // largest |dy|
+  // Throws InvalidArgument if empty, longer than 64, or an offset is beyond ±15.
+  void Check() const;
+};
+
+// Every pixel of a width x height window (odd sizes) against the centre.
+CensusPattern DenseCensus(int width, int height);
+// Every `step`-th pixel of the window (in x and y) against the centre.
+CensusPattern SparseCensus(int width, int height, int step);
+// "dense5x5", "dense7x7", "dense9x7", "sparse9x7". Throws InvalidArgument otherwise.
+CensusPattern NamedCensus(const std::string& name);
+
+// Grey uint16 image from an input image (uint8/uint16, 1/3/4 channels) with
+// the segmenter's integer rule grey = (r + 2g + b + 2) >> 2.
+Image<std::uint16_t> ToGrey16(const ImageView& image);
+
+// Census descriptors of one row into out[0 .. width). rows[0 .. 2*ry] are
+// the grey rows y-ry .. y+ry (ry = pattern.radius_y(), already clamped to
+// the image at its top and bottom); columns replicate the edge pixels.
+// `scratch` is reused between calls (no allocation once warm).
+void CensusRow(const std::uint16_t* const* rows, int width, const CensusPattern& pattern, std::uint64_t* out,
+               std::vector<std::uint16_t>* scratch);
+
+// Oracle: one pixel's descriptor, straight from the definition.
+std::uint64_t CensusPixelReference(const Image<std::uint16_t>& grey, int x, int y, const CensusPattern& pattern);
+
+}  // namespace segstereo

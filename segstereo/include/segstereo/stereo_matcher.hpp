@@ -1,0 +1,103 @@
+// StereoMatcher: the segstereo pipeline. It only orchestrates the stages,
+// each in its own file:
+//   LineSegmenter (both views, in parallel) -> MatchSegments (segment space)
+//   -> FitPlane per matched segment -> SegmentGraph fill -> PaintDisparity
+//   -> optional left-right check.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "segstereo/image.hpp"
+#include "segstereo/plane_fit.hpp"
+#include "segstereo/rasterizer.hpp"
+#include "segstereo/segment_graph.hpp"
+#include "segstereo/segment_matcher.hpp"
+#include "segstereo/segmenter.hpp"
+
+namespace segstereo {
+
+struct MatcherOptions {
+  // Pixel bounds of the disparity search (optional). max_disparity = +inf:
+  // bounded only by the number of hypotheses (matching.candidates).
+  // These override matching.min/max_disparity and the raster clamp.
+  double min_disparity = 0.0;
+  double max_disparity = std::numeric_limits<double>::infinity();
+
+  SegmenterOptions segmenter;      // the same options segment both views
+  SegmentMatcherOptions matching;  // hypotheses, filters, cost weights
+  PlaneFitOptions plane;
+  SegmentGraphOptions graph;
+
+  // Segments smaller than this fraction of the image area (or than
+  // segmenter.min_segment_area, whichever is larger) are not matched but
+  // filled from neighbours, so the matching work follows the scene, not the
+  // resolution. [0, 1).
+  double min_segment_fraction = 2e-5;
+  // A match is reliable (a plane source for the fill) when its cost is at
+  // most this, it passed the uniqueness ratio and the mutual check (when
+  // required), and its plane has at least min_plane_inliers edge points.
+  double max_match_cost = 1.2;  // > 0
+  bool require_unique = true;
+  bool require_mutual = true;
+  int min_plane_inliers = 4;    // >= 1
+
+  // Left-right check: also paint the right view's map from the mutually
+  // matched planes and invalidate left pixels whose correspondence disagrees
+  // by more than lr_tolerance pixels.
+  bool lr_check = false;
+  double lr_tolerance = 1.0;  // > 0
+
+  // Threads: the two views are segmented in parallel when >= 2, and the
+  // matching splits over this many. Output is bit-identical for any value. >= 1.
+  int threads = 2;
+  // Keep the left label image in the result (4 bytes per pixel).
+  bool keep_labels = false;
+
+  void Check() const;
+};
+
+struct MatchTimings {  // milliseconds, wall clock
+  double segmentation = 0;  // both views (in parallel when threads >= 2)
+  double matching = 0;      // candidate search and pair costs (segment space)
+  double planes = 0;        // plane fits of matched segments
+  double graph = 0;         // adjacency graph and fill
+  double painting = 0;      // dense disparity and confidence
+  double lr_check = 0;
+  double total = 0;
+};
+
+struct MatcherStats {
+  std::int64_t left_segments = 0, right_segments = 0;
+  std::int64_t matchable = 0;       // left segments not small
+  std::int64_t matched = 0;         // with a best right segment
+  std::int64_t reliable = 0;        // plane sources
+  std::int64_t filled = 0;          // planes taken from the graph
+  std::int64_t unfilled = 0;        // left without a plane (+inf)
+  std::int64_t pairs_evaluated = 0;
+  std::int64_t min_segment_area = 0;  // the area threshold used
+};
+
+struct MatchResult {
+  DisparityImage disparity;  // float32, left reference, +inf invalid
+  Image<float> confidence;   // [0, 1] per pixel; 0 where invalid
+  LabelImage labels;         // left segment ids (empty unless keep_labels)
+  std::vector<Plane> planes; // per left segment after the fill
+  MatchTimings timings;
+  MatcherStats stats;
+};
+
+class StereoMatcher {
+ public:
+  explicit StereoMatcher(const MatcherOptions& options = MatcherOptions{});
+  const MatcherOptions& options() const { return options_; }
+  // left and right: same size, channels and type (uint8/uint16, 1/3/4
+  // channels, any row stride). Throws InvalidArgument / TypeMismatch.
+  MatchResult Compute(const ImageView& left, const ImageView& right) const;
+
+ private:
+  MatcherOptions options_;
+};
+
+}  // namespace segstereo

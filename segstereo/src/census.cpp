@@ -1,0 +1,131 @@
+#include "segstereo/census.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+
+#include "segstereo/errors.hpp"
+
+namespace segstereo {
+
+int CensusPattern::radius_x() const {
+  int r = 0;
+  for (const auto& p : pairs) r = std::max({r, std::abs(p.dx1), std::abs(p.dx2)});
+  return r;
+}
+
+int CensusPattern::radius_y() const {
+  int r = 0;
+  for (const auto& p : pairs) r = std::max({r, std::abs(p.dy1), std::abs(p.dy2)});
+  return r;
+}
+
+void CensusPattern::Check() const {
+  if (pairs.empty() || pairs.size() > 64)
+    throw InvalidArgument("CensusPattern '" + name + "' must have 1 to 64 comparisons, has " +
+                          std::to_string(pairs.size()));
+  if (radius_x() > 15 || radius_y() > 15)
+    throw InvalidArgument("CensusPattern '" + name + "': offsets must be within +-15 pixels");
+}
+
+CensusPattern DenseCensus(int width, int height) {
+  if (width < 1 || height < 1 || width % 2 == 0 || height % 2 == 0 || width * height - 1 > 64 ||
+      width * height < 2)
+    throw InvalidArgument("DenseCensus: window must be odd-sized with 2 to 65 pixels, got " +
+                          std::to_string(width) + "x" + std::to_string(height));
+  CensusPattern p;
+  p.name = "dense" + std::to_string(width) + "x" + std::to_string(height);
+  for (int dy = -height / 2; dy <= height / 2; ++dy)
+    for (int dx = -width / 2; dx <= width / 2; ++dx)
+      if (dx || dy) p.pairs.push_back({dx, dy, 0, 0});
+  return p;
+}
+
+CensusPattern SparseCensus(int width, int height, int step) {
+  if (width < 1 || height < 1 || width % 2 == 0 || height % 2 == 0 || step < 1)
+    throw InvalidArgument("SparseCensus: window must be odd-sized and step >= 1");
+  CensusPattern p;
+  p.name = "sparse" + std::to_string(width) + "x" + std::to_string(height) + "s" + std::to_string(step);
+  for (int dy = -height / 2; dy <= height / 2; dy += step)
+    for (int dx = -width / 2; dx <= width / 2; dx += step)
+      if (dx || dy) p.pairs.push_back({dx, dy, 0, 0});
+  p.Check();
+  return p;
+}
+
+CensusPattern NamedCensus(const std::string& name) {
+  if (name == "dense5x5") return DenseCensus(5, 5);
+  if (name == "dense7x7") return DenseCensus(7, 7);
+  if (name == "dense9x7") return DenseCensus(9, 7);
+  if (name == "sparse9x7") {
+    CensusPattern p = SparseCensus(9, 7, 2);
+    p.name = "sparse9x7";
+    return p;
+  }
+  throw InvalidArgument("unknown census pattern '" + name + "'; allowed: dense5x5, dense7x7, dense9x7, sparse9x7");
+}
+
+Image<std::uint16_t> ToGrey16(const ImageView& image) {
+  CheckInputImage(image, "image");
+  Image<std::uint16_t> out(image.width, image.height);
+  const int c = image.channels;
+  for (int y = 0; y < image.height; ++y) {
+    std::uint16_t* o = out.row(y);
+    auto convert = [&](const auto* row) {
+      if (c == 1) {
+        for (int x = 0; x < image.width; ++x) o[x] = row[x];
+      } else {
+        for (int x = 0; x < image.width; ++x) {
+          const auto* p = row + static_cast<std::ptrdiff_t>(x) * c;
+          o[x] = static_cast<std::uint16_t>((std::uint32_t{p[0]} + 2u * p[1] + p[2] + 2u) >> 2);
+        }
+      }
+    };
+    if (image.type == PixelType::kU8)
+      convert(image.row<std::uint8_t>(y));
+    else
+      convert(image.row<std::uint16_t>(y));
+  }
+  return out;
+}
+
+void CensusRow(const std::uint16_t* const* rows, int width, const CensusPattern& pattern, std::uint64_t* out,
+               std::vector<std::uint16_t>* scratch) {
+  const int w = width;
+  const int rx = pattern.radius_x();
+  const int ry = pattern.radius_y();
+  // Rows padded by replication so that the inner loop has no bounds checks
+  // (and vectorises): pad[x + rx] = row[clamp(x)].
+  const int pw = w + 2 * rx;
+  std::vector<std::uint16_t>& pad = *scratch;
+  pad.resize(static_cast<std::size_t>(pw) * static_cast<std::size_t>(2 * ry + 1));
+  for (int r = 0; r <= 2 * ry; ++r) {
+    const std::uint16_t* src = rows[r];
+    std::uint16_t* dst = pad.data() + static_cast<std::size_t>(r) * static_cast<std::size_t>(pw);
+    for (int x = 0; x < rx; ++x) {
+      dst[x] = src[0];
+      dst[pw - 1 - x] = src[w - 1];
+    }
+    std::copy(src, src + w, dst + rx);
+  }
+  std::fill(out, out + w, std::uint64_t{0});
+  for (std::size_t k = 0; k < pattern.pairs.size(); ++k) {
+    const CensusPair& p = pattern.pairs[k];
+    const std::uint16_t* a = pad.data() + static_cast<std::size_t>(p.dy1 + ry) * static_cast<std::size_t>(pw) + rx + p.dx1;
+    const std::uint16_t* b = pad.data() + static_cast<std::size_t>(p.dy2 + ry) * static_cast<std::size_t>(pw) + rx + p.dx2;
+    for (int x = 0; x < w; ++x) out[x] |= static_cast<std::uint64_t>(a[x] < b[x]) << k;
+  }
+}
+
+std::uint64_t CensusPixelReference(const Image<std::uint16_t>& grey, int x, int y, const CensusPattern& pattern) {
+  auto at = [&](int xx, int yy) {
+    return grey.at(std::clamp(xx, 0, grey.width() - 1), std::clamp(yy, 0, grey.height() - 1));
+  };
+  std::uint64_t v = 0;
+  for (std::size_t k = 0; k < pattern.pairs.size(); ++k) {
+    const CensusPair& p = pattern.pairs[k];
+    if (at(x + p.dx1, y + p.dy1) < at(x + p.dx2, y + p.dy2)) v |= std::uint64_t{1} << k;
+  }
+  return v;
+}
+
+}  // namespace segstereo
