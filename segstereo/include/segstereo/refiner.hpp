@@ -25,7 +25,7 @@ struct RefinerOptions {
   // inside the searched window (not at +-radius) and the cost curve has a
   // margin: (second lowest cost at least 2 offsets away - lowest) per pixel
   // and per comparison >= min_margin. [0, 1].
-  double min_margin = 0.02;
+  double min_margin = 0.08;
   // Parabola through the lowest cost and its neighbours.
   bool subpixel = true;
   // Refined values are clamped to this range.
