@@ -1,6 +1,10 @@
 # The segstereo library: one stage per file (see DEVELOPERS.md for the map).
 set(SEGSTEREO_SOURCES
   src/image.cpp
+  src/line_filter.cpp
+  src/segment_edges.cpp
+  src/segmenter.cpp
+  src/segmenter_reference.cpp
 )
 
 add_library(segstereo ${SEGSTEREO_SOURCES})

@@ -15,3 +15,8 @@ function(segstereo_add_test name)
 endfunction()
 
 segstereo_add_test(test_image cpp/test_image.cpp)
+segstereo_add_test(test_line_filter cpp/test_line_filter.cpp)
+segstereo_add_test(test_segmenter cpp/test_segmenter.cpp)
+# The segmenter tests read real PNGs with OpenCV directly (segstereo's I/O module is separate).
+target_link_libraries(test_segmenter PRIVATE ${OpenCV_LIBS})
+target_include_directories(test_segmenter SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

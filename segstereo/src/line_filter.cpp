@@ -1,0 +1,141 @@
+#include "segstereo/line_filter.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "segstereo/errors.hpp"
+
+namespace segstereo {
+
+LineFilter::LineFilter(int width, int in_channels, PixelType type, bool colour, int smoothing)
+    : width_(width), in_channels_(in_channels), channels_(1), radius_(smoothing), ring_rows_(2 * smoothing + 1),
+      type_(type) {
+  if (width <= 0) throw InvalidArgument("LineFilter: width must be at least 1, got " + std::to_string(width));
+  if (in_channels != 1 && in_channels != 3 && in_channels != 4)
+    throw TypeMismatch("LineFilter: " + std::to_string(in_channels) +
+                       " channels is not supported; allowed: 1, 3 or 4 (alpha dropped)");
+  if (type != PixelType::kU8 && type != PixelType::kU16)
+    throw TypeMismatch(std::string("LineFilter: pixel type ") + PixelTypeName(type) +
+                       " is not supported; allowed: uint8 or uint16");
+  if (smoothing < 0 || smoothing > 2)
+    throw InvalidArgument("LineFilter: smoothing must be 0, 1 or 2, got " + std::to_string(smoothing));
+  channels_ = (colour && in_channels >= 3) ? 3 : 1;
+  const std::size_t w = static_cast<std::size_t>(width_);
+  if (radius_ > 0) {
+    ring_.assign(static_cast<std::size_t>(ring_rows_) * channels_ * w, 0);
+    vsum_.assign(w + 2 * static_cast<std::size_t>(radius_), 0);
+  }
+  out_.assign(static_cast<std::size_t>(channels_) * w, 0);
+}
+
+std::size_t LineFilter::state_bytes() const {
+  return ring_.capacity() * sizeof(std::uint16_t) + vsum_.capacity() * sizeof(std::uint32_t) +
+         out_.capacity() * sizeof(std::uint16_t);
+}
+
+void LineFilter::Reset() {
+  rows_in_ = 0;
+  next_out_ = 0;
+  out_row_ = -1;
+}
+
+bool LineFilter::Push(const std::uint8_t* row) {
+  if (type_ != PixelType::kU8)
+    throw TypeMismatch(std::string("LineFilter::Push: got a uint8 row, the filter was made for ") +
+                       PixelTypeName(type_));
+  return PushImpl(row);
+}
+
+bool LineFilter::Push(const std::uint16_t* row) {
+  if (type_ != PixelType::kU16)
+    throw TypeMismatch(std::string("LineFilter::Push: got a uint16 row, the filter was made for ") +
+                       PixelTypeName(type_));
+  return PushImpl(row);
+}
+
+template <class T>
+void LineFilter::Reduce(const T* row, std::uint16_t* dst) const {
+  const int w = width_;
+  const int ic = in_channels_;
+  if (ic == 1) {
+    for (int x = 0; x < w; ++x) dst[x] = row[x];
+  } else if (channels_ == 1) {
+    // Grey in integers; the weights 1-2-1 keep it exact in 2 extra bits.
+    for (int x = 0; x < w; ++x) {
+      const T* p = row + static_cast<std::size_t>(x) * ic;
+      dst[x] = static_cast<std::uint16_t>((static_cast<unsigned>(p[0]) + 2u * p[1] + p[2] + 2u) >> 2);
+    }
+  } else {
+    // Colour: planar work rows (one array per channel) for the run detector.
+    std::uint16_t* d0 = dst;
+    std::uint16_t* d1 = dst + w;
+    std::uint16_t* d2 = dst + 2 * static_cast<std::size_t>(w);
+    for (int x = 0; x < w; ++x) {
+      const T* p = row + static_cast<std::size_t>(x) * ic;
+      d0[x] = p[0];
+      d1[x] = p[1];
+      d2[x] = p[2];
+    }
+  }
+}
+
+template <class T>
+bool LineFilter::PushImpl(const T* row) {
+  if (radius_ == 0) {
+    Reduce(row, out_.data());
+    out_row_ = rows_in_++;
+    next_out_ = rows_in_;
+    return true;
+  }
+  // The ring slot's channel planes are contiguous, so Reduce writes them all.
+  Reduce(row, RingRow(rows_in_, 0));
+  ++rows_in_;
+  if (rows_in_ - 1 < radius_) return false;  // row y needs rows up to y + r
+  Produce(next_out_++);
+  return true;
+}
+
+bool LineFilter::Flush() {
+  if (next_out_ >= rows_in_) return false;
+  if (radius_ == 0) return false;
+  Produce(next_out_++);
+  return true;
+}
+
+void LineFilter::Produce(int y) {
+  const int r = radius_;
+  const int last = rows_in_ - 1;
+  const int w = width_;
+  // Source rows y-r .. y+r, replicated at the top and (when flushing) the bottom.
+  int src[5];
+  for (int i = -r; i <= r; ++i) src[i + r] = std::clamp(y + i, 0, last);
+  std::uint32_t* v = vsum_.data() + r;  // v[-r .. w-1+r] valid
+  for (int c = 0; c < channels_; ++c) {
+    std::uint16_t* o = out_.data() + static_cast<std::size_t>(c) * w;
+    if (r == 1) {
+      const std::uint16_t* a = RingRow(src[0], c);
+      const std::uint16_t* b = RingRow(src[1], c);
+      const std::uint16_t* d = RingRow(src[2], c);
+      for (int x = 0; x < w; ++x) v[x] = static_cast<std::uint32_t>(a[x]) + 2u * b[x] + d[x];
+      v[-1] = v[0];
+      v[w] = v[w - 1];
+      for (int x = 0; x < w; ++x) o[x] = static_cast<std::uint16_t>((v[x - 1] + 2u * v[x] + v[x + 1] + 8u) >> 4);
+    } else {
+      const std::uint16_t* a = RingRow(src[0], c);
+      const std::uint16_t* b = RingRow(src[1], c);
+      const std::uint16_t* m = RingRow(src[2], c);
+      const std::uint16_t* d = RingRow(src[3], c);
+      const std::uint16_t* e = RingRow(src[4], c);
+      for (int x = 0; x < w; ++x)
+        v[x] = static_cast<std::uint32_t>(a[x]) + 4u * b[x] + 6u * m[x] + 4u * d[x] + e[x];
+      v[-2] = v[-1] = v[0];
+      v[w] = v[w + 1] = v[w - 1];
+      for (int x = 0; x < w; ++x)
+        o[x] = static_cast<std::uint16_t>(
+            (v[x - 2] + 4u * v[x - 1] + 6u * v[x] + 4u * v[x + 1] + v[x + 2] + 128u) >> 8);
+    }
+  }
+  out_row_ = y;
+}
+
+}  // namespace segstereo

@@ -1,0 +1,837 @@
+// The streaming line-wise segmenter. See docs/SEGMENTER.md for the rules and
+// segmenter_reference.cpp for the same rules written plainly.
+//
+// State: two run tables (previous and current row, at most `width` runs each)
+// and a table of label slots. A slot is a provisional segment: a union-find
+// node plus the descriptor accumulators. Slots are recycled through a free
+// list when a segment closes or when a merged-away label is no longer
+// referenced (end of the row that merged it), so the table never exceeds
+// 2 * width slots.
+//
+// Adjacency between live segments is kept in symmetric per-slot lists of
+// handles (slot, generation). A slot's generation is bumped whenever it is
+// freed, so stale handles are recognised without searching. Handles to a
+// label merged away in this row are rewritten to the survivor at the end of
+// the row (only the lists of the merged labels' neighbours: "dirty" slots).
+// When a segment closes, its id is pushed into the earlier-neighbour lists of
+// its live neighbours; its own list holds the ids of those closed before it.
+#include "segstereo/segmenter.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <string>
+#include <utility>
+
+#include "segment_edges.hpp"
+#include "segstereo/errors.hpp"
+#include "segstereo/line_filter.hpp"
+
+namespace segstereo {
+
+namespace {
+
+constexpr int kMaxWidth = 1 << 23;  // keeps S_r * n_q and T * n_r * n_q inside int64 for uint16
+constexpr std::int32_t kClosed = std::numeric_limits<std::int32_t>::min();
+constexpr std::uint64_t kNoHandle = ~std::uint64_t{0};
+constexpr std::size_t kMinAdjacencyLimit = 16;
+
+std::string Field(const char* name, const std::string& what) {
+  return std::string("SegmenterOptions.") + name + " " + what;
+}
+
+// One label slot. Hot fields (touched per run) first.
+struct Node {
+  std::int32_t parent = 0;
+  std::uint32_t gen = 1;
+  std::int64_t stamp = 0;  // creation order within the frame: merges keep the older label
+  std::int32_t y0 = 0;
+  std::int32_t last_row = kClosed;  // last row with a run; kClosed when free
+  std::int32_t x_min = 0;
+  std::int32_t x_max = 0;
+  std::int32_t run_count = 0;
+  std::int32_t stride_log2 = 0;  // edge samples at rows y % (1 << stride_log2) == 0
+  std::int64_t area = 0;
+  std::int64_t sum_x = 0;
+  std::int64_t sum_y = 0;
+  std::int64_t sum[kMaxChannels] = {};
+  std::int64_t sum_sq[kMaxChannels] = {};
+  // Recently added adjacency partners: an event with one of them is already
+  // in both lists, so it is skipped without touching the lists.
+  std::uint64_t cache[4] = {kNoHandle, kNoHandle, kNoHandle, kNoHandle};
+  std::uint32_t cache_next = 0;
+  bool merged = false;          // merged away in this row; freed at its end
+  bool dirty = false;           // adjacency list needs rewriting at the end of the row
+  bool spans_unsorted = false;  // spans were concatenated by a merge
+  std::size_t adj_limit = kMinAdjacencyLimit;  // compact the adjacency list beyond this size
+  std::vector<std::uint64_t> adj;              // handles of adjacent live labels (may repeat)
+  std::vector<std::int32_t> earlier;           // ids of adjacent segments already closed
+  std::vector<EdgeSample> edges;
+  std::vector<Span> spans;
+};
+
+// Runs of one row, structure of arrays. Run i covers [bounds[i], bounds[i+1]).
+struct RowRuns {
+  int count = 0;
+  std::vector<std::int32_t> bounds;
+  std::vector<std::int32_t> label;
+  std::vector<std::int64_t> sum[kMaxChannels];
+  std::vector<std::int64_t> sum_sq[kMaxChannels];
+
+  void Allocate(int width, int channels) {
+    const std::size_t w = static_cast<std::size_t>(width);
+    bounds.assign(w + 1, 0);
+    label.assign(w, 0);
+    for (int c = 0; c < channels; ++c) {
+      sum[c].assign(w, 0);
+      sum_sq[c].assign(w, 0);
+    }
+  }
+  std::size_t bytes() const {
+    std::size_t b = bounds.capacity() * sizeof(std::int32_t) + label.capacity() * sizeof(std::int32_t);
+    for (int c = 0; c < kMaxChannels; ++c)
+      b += (sum[c].capacity() + sum_sq[c].capacity()) * sizeof(std::int64_t);
+    return b;
+  }
+};
+
+// Cuts one work row into runs. A pixel continues the run (n pixels, sums S_c)
+// iff for every channel |p*n - S| <= T_run*n and |p - q| <= T_step (q = the
+// previous pixel). Branch-free: the current run's end and sums are stored at
+// every pixel and the run index advances only when the pixel breaks the run,
+// so a textured row costs no mispredictions. |d| <= t is tested as
+// (uint64)(d + t) <= 2t (one add and one compare).
+template <int C>
+int DetectRuns(const std::uint16_t* const* planes, int width, std::int64_t t_run, std::int64_t t_step,
+               RowRuns& out) {
+  std::int32_t* bounds = out.bounds.data();
+  std::int64_t* sum_out[C];
+  std::int64_t* sq_out[C];
+  const std::uint16_t* p[C];
+  std::int64_t s[C], q[C];
+  for (int c = 0; c < C; ++c) {
+    sum_out[c] = out.sum[c].data();
+    sq_out[c] = out.sum_sq[c].data();
+    p[c] = planes[c];
+    s[c] = p[c][0];
+    q[c] = s[c] * s[c];
+  }
+  const std::uint64_t two_t_step = static_cast<std::uint64_t>(2 * t_step);
+  std::int64_t n = 1;
+  std::int64_t tn = t_run;  // T_run * n
+  std::int64_t idx = 0;
+  bounds[0] = 0;
+  for (int x = 1; x < width; ++x) {
+    std::int64_t v[C];
+    unsigned ok = 1;
+    for (int c = 0; c < C; ++c) {
+      v[c] = p[c][x];
+      const std::int64_t u = p[c][x - 1];
+      ok &= static_cast<unsigned>(static_cast<std::uint64_t>(v[c] - u + t_step) <= two_t_step);
+      ok &= static_cast<unsigned>(static_cast<std::uint64_t>(v[c] * n - s[c] + tn) <=
+                                  static_cast<std::uint64_t>(2 * tn));
+    }
+    bounds[idx + 1] = x;
+    for (int c = 0; c < C; ++c) {
+      sum_out[c][idx] = s[c];
+      sq_out[c][idx] = q[c];
+    }
+    idx += 1 - static_cast<std::int64_t>(ok);
+    const std::int64_t keep = -static_cast<std::int64_t>(ok);  // all ones: continue; 0: restart
+    n = (n & keep) + 1;
+    tn = (tn & keep) + t_run;
+    for (int c = 0; c < C; ++c) {
+      s[c] = (s[c] & keep) + v[c];
+      q[c] = (q[c] & keep) + v[c] * v[c];
+    }
+  }
+  bounds[idx + 1] = width;
+  for (int c = 0; c < C; ++c) {
+    sum_out[c][idx] = s[c];
+    sq_out[c][idx] = q[c];
+  }
+  return static_cast<int>(idx + 1);
+}
+
+template <class V>
+void AppendInto(V& dst, V& src) {
+  if (src.size() > dst.size()) dst.swap(src);
+  dst.insert(dst.end(), src.begin(), src.end());
+  src.clear();
+}
+
+}  // namespace
+
+void SegmenterOptions::Check() const {
+  if (smoothing < 0 || smoothing > 2)
+    throw InvalidArgument(Field("smoothing", "must be 0, 1 or 2, got " + std::to_string(smoothing)));
+  if (run_threshold < 0 || run_threshold > 255)
+    throw InvalidArgument(Field("run_threshold", "must be in 0..255, got " + std::to_string(run_threshold)));
+  if (step_threshold < 0 || step_threshold > 255)
+    throw InvalidArgument(Field("step_threshold", "must be in 0..255, got " + std::to_string(step_threshold)));
+  if (link_threshold < 0 || link_threshold > 255)
+    throw InvalidArgument(Field("link_threshold", "must be in 0..255, got " + std::to_string(link_threshold)));
+  if (connectivity != 4 && connectivity != 8)
+    throw InvalidArgument(Field("connectivity", "must be 4 or 8, got " + std::to_string(connectivity)));
+  if (edge_samples < 2 || edge_samples > (1 << 20))
+    throw InvalidArgument(Field("edge_samples", "must be in 2..1048576, got " + std::to_string(edge_samples)));
+  if (min_segment_area < 0)
+    throw InvalidArgument(Field("min_segment_area", "must be >= 0, got " + std::to_string(min_segment_area)));
+  if (input_max < 0 || input_max > 65535)
+    throw InvalidArgument(Field("input_max", "must be 0 (the type's maximum) or 1..65535, got " +
+                                                 std::to_string(input_max)));
+}
+
+struct LineSegmenter::Impl {
+  SegmenterOptions opt;
+  int width;
+  int in_channels;
+  PixelType type;
+  int declared_height;
+  LineFilter filter;
+  int channels;  // segment channels: 1 or 3
+  std::int64_t t_run = 0, t_step = 0, t_link = 0;
+  int ext = 0;    // 1 for 8-connectivity: a run reaches one pixel further on both sides
+  int two_k = 0;  // at most this many edge samples
+  bool keep_spans = false;
+
+  SegmentCallback callback;
+  std::vector<Segment> queue;
+  bool finished = false;
+  int rows_pushed = 0;
+
+  RowRuns cur, prev;
+  std::vector<Node> nodes;
+  std::vector<std::int32_t> free_slots;
+  std::vector<std::int32_t> merged_slots;  // merged away in this row
+  std::vector<std::int32_t> dirty_slots;   // adjacency lists to rewrite at the end of the row
+  std::vector<std::int32_t> unlinked;      // scratch: overlapping, not linked previous-row runs
+  std::vector<EdgeSample> edge_scratch;
+  std::int64_t next_stamp = 0;
+  std::int32_t next_id = 0;
+  std::int32_t live = 0;
+  SegmenterStats stats;
+
+  Impl(int width_, int channels_, PixelType type_, const SegmenterOptions& options, int height)
+      : opt(options), width(width_), in_channels(channels_), type(type_), declared_height(height),
+        filter((Validate(width_, channels_, type_, options, height), width_), channels_, type_, options.colour,
+               options.smoothing) {
+    channels = filter.channels();
+    const int input_max = opt.input_max ? opt.input_max : (type == PixelType::kU8 ? 255 : 65535);
+    t_run = detail::ScaleThreshold(opt.run_threshold, input_max);
+    t_step = detail::ScaleThreshold(opt.step_threshold, input_max);
+    t_link = detail::ScaleThreshold(opt.link_threshold, input_max);
+    ext = opt.connectivity == 8 ? 1 : 0;
+    two_k = 2 * opt.edge_samples;
+    keep_spans = opt.keep_spans;
+    cur.Allocate(width, channels);
+    prev.Allocate(width, channels);
+    unlinked.assign(static_cast<std::size_t>(width), 0);
+  }
+
+  static void Validate(int w, int c, PixelType t, const SegmenterOptions& options, int height) {
+    options.Check();
+    if (w <= 0 || w > kMaxWidth)
+      throw InvalidArgument("LineSegmenter: width must be in 1.." + std::to_string(kMaxWidth) + ", got " +
+                            std::to_string(w));
+    if (height < 0) throw InvalidArgument("LineSegmenter: height must be >= 0 (0 = unknown), got " + std::to_string(height));
+    if (c != 1 && c != 3 && c != 4)
+      throw TypeMismatch("LineSegmenter: " + std::to_string(c) +
+                         " channels is not supported; allowed: 1 (grey), 3 (RGB) or 4 (alpha dropped)");
+    if (t != PixelType::kU8 && t != PixelType::kU16)
+      throw TypeMismatch(std::string("LineSegmenter: pixel type ") + PixelTypeName(t) +
+                         " is not supported; allowed: uint8 or uint16");
+    if (t == PixelType::kU8 && options.input_max > 255)
+      throw InvalidArgument(Field("input_max", "must be at most 255 for uint8 input, got " +
+                                                   std::to_string(options.input_max)));
+  }
+
+  // ---- labels ----
+
+  std::uint64_t Handle(std::int32_t slot) const {
+    return (static_cast<std::uint64_t>(nodes[static_cast<std::size_t>(slot)].gen) << 32) |
+           static_cast<std::uint32_t>(slot);
+  }
+  // The slot a handle names, or -1 if that label has been freed since.
+  std::int32_t Resolve(std::uint64_t h) const {
+    const std::int32_t slot = static_cast<std::int32_t>(h & 0xffffffffu);
+    return nodes[static_cast<std::size_t>(slot)].gen == static_cast<std::uint32_t>(h >> 32) ? slot : -1;
+  }
+  Node& N(std::int32_t slot) { return nodes[static_cast<std::size_t>(slot)]; }
+
+  std::int32_t Find(std::int32_t x) {
+    while (N(x).parent != x) {
+      const std::int32_t grand = N(N(x).parent).parent;
+      N(x).parent = grand;  // path halving
+      x = grand;
+    }
+    return x;
+  }
+
+  std::int32_t NewSegment(int y) {
+    std::int32_t slot;
+    if (!free_slots.empty()) {
+      slot = free_slots.back();
+      free_slots.pop_back();
+    } else {
+      slot = static_cast<std::int32_t>(nodes.size());
+      nodes.emplace_back();
+    }
+    Node& s = N(slot);
+    s.parent = slot;
+    s.stamp = next_stamp++;
+    s.y0 = y;
+    s.last_row = y - 1;  // Attach() starts the row
+    s.x_min = std::numeric_limits<std::int32_t>::max();
+    s.x_max = std::numeric_limits<std::int32_t>::min();
+    s.run_count = 0;
+    s.stride_log2 = 0;
+    s.area = s.sum_x = s.sum_y = 0;
+    for (int c = 0; c < kMaxChannels; ++c) s.sum[c] = s.sum_sq[c] = 0;
+    for (auto& e : s.cache) e = kNoHandle;
+    s.cache_next = 0;
+    s.merged = s.dirty = s.spans_unsorted = false;
+    s.adj_limit = kMinAdjacencyLimit;
+    ++live;
+    stats.peak_live_segments = std::max(stats.peak_live_segments, live);
+    return slot;
+  }
+
+  void FreeSlot(std::int32_t slot) {
+    Node& s = N(slot);
+    ++s.gen;  // invalidates every handle to it
+    s.last_row = kClosed;
+    s.merged = false;
+    s.adj.clear();
+    s.earlier.clear();
+    s.edges.clear();
+    s.spans.clear();
+    free_slots.push_back(slot);
+    --live;
+  }
+
+  // Keeps only the samples at rows that are multiples of the new stride.
+  static void Decimate(std::vector<EdgeSample>& edges, int stride_log2) {
+    const std::int32_t mask = (std::int32_t{1} << stride_log2) - 1;
+    edges.erase(std::remove_if(edges.begin(), edges.end(), [mask](const EdgeSample& e) { return (e.y & mask) != 0; }),
+                edges.end());
+  }
+
+  void StartRow(Node& s, int y) {
+    s.last_row = y;
+    int k = s.stride_log2;
+    while (detail::SampleRowCount(s.y0, y, k) > two_k) ++k;
+    if (k != s.stride_log2) {
+      s.stride_log2 = k;
+      Decimate(s.edges, k);
+    }
+  }
+
+  template <int C>
+  void Attach(std::int32_t slot, int i, int y) {
+    Node& s = N(slot);
+    if (s.last_row != y) StartRow(s, y);
+    const std::int32_t x0 = cur.bounds[static_cast<std::size_t>(i)];
+    const std::int32_t x1 = cur.bounds[static_cast<std::size_t>(i) + 1];
+    const std::int64_t n = x1 - x0;
+    s.area += n;
+    for (int c = 0; c < C; ++c) {
+      s.sum[c] += cur.sum[c][static_cast<std::size_t>(i)];
+      s.sum_sq[c] += cur.sum_sq[c][static_cast<std::size_t>(i)];
+    }
+    s.sum_x += n * (x0 + x1 - 1) / 2;  // x0 + ... + x1-1 (n * (2 x0 + n - 1) is even)
+    s.sum_y += n * y;
+    s.x_min = std::min(s.x_min, x0);
+    s.x_max = std::max(s.x_max, x1 - 1);
+    ++s.run_count;
+    if ((y & ((std::int32_t{1} << s.stride_log2) - 1)) == 0) {
+      if (s.edges.empty() || s.edges.back().y != y) {
+        EdgeSample e;
+        e.y = y;
+        e.x_left = x0;
+        e.x_right = x1 - 1;
+        s.edges.push_back(e);
+      } else {
+        EdgeSample& e = s.edges.back();
+        e.x_left = std::min(e.x_left, x0);
+        e.x_right = std::max(e.x_right, x1 - 1);
+      }
+    }
+    if (keep_spans) s.spans.push_back(Span{y, x0, x1});
+  }
+
+  // Merges two live roots; the older label survives. Returns the survivor.
+  std::int32_t Merge(std::int32_t a, std::int32_t b) {
+    const std::int32_t keep = N(a).stamp < N(b).stamp ? a : b;
+    const std::int32_t gone = keep == a ? b : a;
+    Node& s = N(keep);
+    Node& g = N(gone);
+    s.area += g.area;
+    s.sum_x += g.sum_x;
+    s.sum_y += g.sum_y;
+    for (int c = 0; c < kMaxChannels; ++c) {
+      s.sum[c] += g.sum[c];
+      s.sum_sq[c] += g.sum_sq[c];
+    }
+    s.x_min = std::min(s.x_min, g.x_min);
+    s.x_max = std::max(s.x_max, g.x_max);
+    s.run_count += g.run_count;
+    // Edge samples: the merged range needs a stride at least as large as
+    // either's; both lists hold every multiple of their own stride, so after
+    // decimation to the common stride they cover the same rows where they overlap.
+    const std::int32_t y0 = std::min(s.y0, g.y0);
+    const std::int32_t last = std::max(s.last_row, g.last_row);
+    int k = std::max(s.stride_log2, g.stride_log2);
+    while (detail::SampleRowCount(y0, last, k) > two_k) ++k;
+    if (k != s.stride_log2) Decimate(s.edges, k);
+    if (k != g.stride_log2) Decimate(g.edges, k);
+    MergeEdges(s.edges, g.edges);
+    s.y0 = y0;
+    s.last_row = last;
+    s.stride_log2 = k;
+    AppendInto(s.earlier, g.earlier);
+    if (keep_spans) {
+      AppendInto(s.spans, g.spans);
+      s.spans_unsorted = true;
+    }
+    // The gone label's neighbours hold handles to it: rewrite their lists
+    // (and the survivor's) at the end of the row.
+    for (const std::uint64_t h : g.adj) {
+      const std::int32_t w = Resolve(h);
+      if (w >= 0) MarkDirty(w);
+    }
+    MarkDirty(keep);
+    AppendInto(s.adj, g.adj);
+    g.parent = keep;
+    g.merged = true;
+    merged_slots.push_back(gone);
+    ++stats.merges;
+    return keep;
+  }
+
+  void MarkDirty(std::int32_t slot) {
+    if (!N(slot).dirty) {
+      N(slot).dirty = true;
+      dirty_slots.push_back(slot);
+    }
+  }
+
+  // Merges the sorted sample lists b into a (same rows combine: leftmost and
+  // rightmost pixel, each with its sub-pixel boundary).
+  void MergeEdges(std::vector<EdgeSample>& a, std::vector<EdgeSample>& b) {
+    if (b.empty()) return;
+    if (a.empty()) {
+      a.swap(b);
+      return;
+    }
+    edge_scratch.clear();
+    std::size_t i = 0, j = 0;
+    while (i < a.size() || j < b.size()) {
+      if (j == b.size() || (i < a.size() && a[i].y < b[j].y)) {
+        edge_scratch.push_back(a[i++]);
+      } else if (i == a.size() || b[j].y < a[i].y) {
+        edge_scratch.push_back(b[j++]);
+      } else {
+        EdgeSample e = a[i++];
+        const EdgeSample& o = b[j++];
+        if (o.x_left < e.x_left) {
+          e.x_left = o.x_left;
+          e.left = o.left;
+        }
+        if (o.x_right > e.x_right) {
+          e.x_right = o.x_right;
+          e.right = o.right;
+        }
+        edge_scratch.push_back(e);
+      }
+    }
+    a.swap(edge_scratch);
+    b.clear();
+  }
+
+  void AddAdjacency(std::int32_t a, std::int32_t b) {
+    Node& na = N(a);
+    const std::uint64_t hb = Handle(b);
+    if (na.cache[0] == hb || na.cache[1] == hb || na.cache[2] == hb || na.cache[3] == hb) return;
+    Node& nb = N(b);
+    const std::uint64_t ha = Handle(a);
+    na.adj.push_back(hb);
+    nb.adj.push_back(ha);
+    na.cache[na.cache_next++ & 3u] = hb;
+    nb.cache[nb.cache_next++ & 3u] = ha;
+    if (na.adj.size() > na.adj_limit) Compact(a);
+    if (nb.adj.size() > nb.adj_limit) Compact(b);
+  }
+
+  // Rewrites a root's adjacency list: drops freed labels and itself, maps
+  // merged labels to their root, sorts and removes repeats.
+  void Compact(std::int32_t a) {
+    std::vector<std::uint64_t>& v = N(a).adj;
+    std::size_t out = 0;
+    for (const std::uint64_t h : v) {
+      const std::int32_t slot = Resolve(h);
+      if (slot < 0) continue;
+      const std::int32_t r = Find(slot);
+      if (r == a) continue;
+      v[out++] = Handle(r);
+    }
+    v.resize(out);
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+    N(a).adj_limit = std::max(kMinAdjacencyLimit, 2 * v.size());
+    stats.peak_adjacency_entries = std::max(stats.peak_adjacency_entries, static_cast<std::int64_t>(v.size()));
+  }
+
+  // ---- rows ----
+
+  template <int C>
+  bool LinkOk(int i, int k) const {
+    const std::int64_t nr = cur.bounds[static_cast<std::size_t>(i) + 1] - cur.bounds[static_cast<std::size_t>(i)];
+    const std::int64_t nq = prev.bounds[static_cast<std::size_t>(k) + 1] - prev.bounds[static_cast<std::size_t>(k)];
+    const std::int64_t lim = t_link * nr * nq;
+    unsigned ok = 1;
+    for (int c = 0; c < C; ++c) {
+      const std::int64_t d = cur.sum[c][static_cast<std::size_t>(i)] * nq - prev.sum[c][static_cast<std::size_t>(k)] * nr;
+      ok &= static_cast<unsigned>(static_cast<std::uint64_t>(d + lim) <= static_cast<std::uint64_t>(2 * lim));
+    }
+    return ok != 0;
+  }
+
+  template <int C>
+  void Link(int y) {
+    const int m = cur.count;
+    const int pm = prev.count;
+    const std::int32_t* cb = cur.bounds.data();
+    const std::int32_t* pb = prev.bounds.data();
+    const std::int32_t* plabel = prev.label.data();
+    std::int32_t* clabel = cur.label.data();
+    std::int32_t* unl = unlinked.data();
+    int j = 0;
+    for (int i = 0; i < m; ++i) {
+      const std::int32_t lo = cb[i] - ext;      // overlap iff q.x1 > lo and q.x0 < hi
+      const std::int32_t hi = cb[i + 1] + ext;
+      std::int32_t root = -1;
+      int nu = 0;
+      if (pm > 0) {
+        while (pb[j + 1] <= lo) ++j;
+        for (int k = j; k < pm && pb[k] < hi; ++k) {
+          if (LinkOk<C>(i, k)) {
+            const std::int32_t r = Find(plabel[k]);
+            if (root < 0) root = r;
+            else if (r != root) root = Merge(root, r);
+          } else {
+            unl[nu++] = k;
+          }
+        }
+      }
+      if (root < 0) root = NewSegment(y);
+      Attach<C>(root, i, y);
+      clabel[i] = root;
+      if (i > 0) {
+        const std::int32_t left = Find(clabel[i - 1]);
+        if (left != root) AddAdjacency(left, root);
+      }
+      for (int u = 0; u < nu; ++u) {
+        const std::int32_t above = Find(plabel[unl[u]]);
+        if (above != root) AddAdjacency(root, above);
+      }
+    }
+  }
+
+  template <int C>
+  std::int64_t GreyAt(const std::uint16_t* const* planes, int x) const {
+    if constexpr (C == 1) return planes[0][x];
+    else return std::int64_t{planes[0][x]} + 2 * std::int64_t{planes[1][x]} + planes[2][x];
+  }
+  template <int C>
+  std::int64_t GreySum(const RowRuns& r, int i) const {
+    const std::size_t u = static_cast<std::size_t>(i);
+    if constexpr (C == 1) return r.sum[0][u];
+    else return r.sum[0][u] + 2 * r.sum[1][u] + r.sum[2][u];
+  }
+  // Sub-pixel boundary at the start of run i (between runs i-1 and i).
+  template <int C>
+  float BoundaryBefore(const std::uint16_t* const* planes, int i) const {
+    const std::int32_t x = cur.bounds[static_cast<std::size_t>(i)];
+    if (i == 0) return static_cast<float>(x) - 0.5f;
+    const std::int32_t xa = cur.bounds[static_cast<std::size_t>(i) - 1];
+    const std::int32_t xb = cur.bounds[static_cast<std::size_t>(i) + 1];
+    return detail::SubPixelEdge(x, GreyAt<C>(planes, x - 1), GreyAt<C>(planes, x), GreySum<C>(cur, i - 1), x - xa,
+                                GreySum<C>(cur, i), xb - x);
+  }
+
+  template <int C>
+  void EndOfRow(int y, const std::uint16_t* const* planes) {
+    const int m = cur.count;
+    std::int32_t* clabel = cur.label.data();
+    // 1. Resolve this row's labels (the next row links against roots) and
+    //    compute the sub-pixel boundaries of this row's edge samples.
+    for (int i = 0; i < m; ++i) {
+      const std::int32_t r = Find(clabel[i]);
+      clabel[i] = r;
+      Node& s = N(r);
+      if (!s.edges.empty() && s.edges.back().y == y) {
+        EdgeSample& e = s.edges.back();
+        if (cur.bounds[static_cast<std::size_t>(i)] == e.x_left) e.left = BoundaryBefore<C>(planes, i);
+        if (cur.bounds[static_cast<std::size_t>(i) + 1] - 1 == e.x_right)
+          e.right = i + 1 < m ? BoundaryBefore<C>(planes, i + 1) : static_cast<float>(width) - 0.5f;
+      }
+    }
+    // 2. Rewrite the adjacency lists that name labels merged in this row.
+    if (!dirty_slots.empty()) {
+      std::size_t roots = 0;
+      for (const std::int32_t d : dirty_slots) N(d).dirty = false;
+      for (const std::int32_t d : dirty_slots) {
+        const std::int32_t r = Find(d);
+        if (!N(r).dirty) {
+          N(r).dirty = true;
+          dirty_slots[roots++] = r;
+        }
+      }
+      dirty_slots.resize(roots);
+      for (const std::int32_t r : dirty_slots) {
+        Compact(r);
+        N(r).dirty = false;
+      }
+      dirty_slots.clear();
+    }
+    // 3. Close the segments of the previous row that this row did not
+    //    continue, in the order of their leftmost run in that row.
+    for (int k = 0; k < prev.count; ++k) {
+      const std::int32_t r = Find(prev.label[static_cast<std::size_t>(k)]);
+      if (N(r).last_row == y - 1) Close(r);
+    }
+    // 4. Labels merged away in this row are referenced by nothing now.
+    for (const std::int32_t g : merged_slots) FreeSlot(g);
+    merged_slots.clear();
+  }
+
+  void Close(std::int32_t slot) {
+    Node& s = N(slot);
+    Segment seg;
+    seg.id = next_id++;
+    seg.y0 = s.y0;
+    seg.y1 = s.last_row;
+    seg.x_min = s.x_min;
+    seg.x_max = s.x_max;
+    seg.area = s.area;
+    seg.channels = channels;
+    for (int c = 0; c < channels; ++c) {
+      seg.sum[static_cast<std::size_t>(c)] = s.sum[c];
+      seg.sum_sq[static_cast<std::size_t>(c)] = s.sum_sq[c];
+    }
+    seg.sum_x = s.sum_x;
+    seg.sum_y = s.sum_y;
+    seg.run_count = s.run_count;
+    seg.small = s.area < opt.min_segment_area;
+    seg.sample_stride = std::int32_t{1} << s.stride_log2;
+    seg.edges.assign(s.edges.begin(), s.edges.end());  // copy: the slot keeps its capacity
+    // Every live neighbour learns this id; the list entries are roots (the
+    // dirty pass of this row rewrote any that named merged labels).
+    for (const std::uint64_t h : s.adj) {
+      const std::int32_t w = Resolve(h);
+      if (w >= 0 && w != slot) N(w).earlier.push_back(seg.id);
+    }
+    std::sort(s.earlier.begin(), s.earlier.end());
+    s.earlier.erase(std::unique(s.earlier.begin(), s.earlier.end()), s.earlier.end());
+    seg.earlier_neighbours.assign(s.earlier.begin(), s.earlier.end());
+    if (keep_spans) {
+      if (s.spans_unsorted)
+        std::sort(s.spans.begin(), s.spans.end(),
+                  [](const Span& a, const Span& b) { return a.y != b.y ? a.y < b.y : a.x0 < b.x0; });
+      seg.spans = std::move(s.spans);
+      s.spans = {};
+    }
+    FreeSlot(slot);
+    ++stats.segments;
+    if (callback) callback(std::move(seg));
+    else queue.push_back(std::move(seg));
+  }
+
+  template <int C>
+  void SegmentRow(int y) {
+    const std::uint16_t* planes[3] = {filter.Row(0), C == 3 ? filter.Row(1) : nullptr,
+                                      C == 3 ? filter.Row(2) : nullptr};
+    cur.count = DetectRuns<C>(planes, width, t_run, t_step, cur);
+    stats.runs += cur.count;
+    stats.peak_runs_per_row = std::max(stats.peak_runs_per_row, cur.count);
+    Link<C>(y);
+    EndOfRow<C>(y, planes);
+    std::swap(cur, prev);
+    ++stats.rows;
+  }
+
+  void SegmentReadyRow() {
+    if (channels == 1) SegmentRow<1>(filter.row_index());
+    else SegmentRow<3>(filter.row_index());
+  }
+
+  template <class T>
+  void Push(const T* row) {
+    if (finished)
+      throw InvalidArgument("LineSegmenter::PushRow: the frame is finished; call Reset() before the next frame");
+    if (row == nullptr) throw InvalidArgument("LineSegmenter::PushRow: row is null");
+    if (declared_height > 0 && rows_pushed >= declared_height)
+      throw InvalidArgument("LineSegmenter::PushRow: more rows than the declared height " +
+                            std::to_string(declared_height));
+    ++rows_pushed;
+    if (filter.Push(row)) SegmentReadyRow();
+  }
+
+  void Finish() {
+    if (finished) throw InvalidArgument("LineSegmenter::Finish: the frame is already finished; call Reset()");
+    if (rows_pushed == 0) throw InvalidArgument("LineSegmenter::Finish: no rows were pushed (empty image)");
+    if (declared_height > 0 && rows_pushed != declared_height)
+      throw InvalidArgument("LineSegmenter::Finish: " + std::to_string(rows_pushed) +
+                            " rows pushed, the declared height is " + std::to_string(declared_height));
+    while (filter.Flush()) SegmentReadyRow();
+    // The virtual row below the image continues nothing.
+    for (int k = 0; k < prev.count; ++k) {
+      const std::int32_t r = Find(prev.label[static_cast<std::size_t>(k)]);
+      if (N(r).last_row != kClosed) Close(r);
+    }
+    prev.count = 0;
+    finished = true;
+  }
+
+  void Reset() {
+    filter.Reset();
+    queue.clear();
+    finished = false;
+    rows_pushed = 0;
+    cur.count = prev.count = 0;
+    // Every slot back on the free list, lowest first, so that a reused
+    // segmenter hands out the same slots as a new one.
+    free_slots.clear();
+    for (std::size_t i = nodes.size(); i-- > 0;) {
+      Node& s = nodes[i];
+      ++s.gen;
+      s.last_row = kClosed;
+      s.merged = s.dirty = false;
+      s.adj.clear();
+      s.earlier.clear();
+      s.edges.clear();
+      s.spans.clear();
+      free_slots.push_back(static_cast<std::int32_t>(i));
+    }
+    merged_slots.clear();
+    dirty_slots.clear();
+    next_stamp = 0;
+    next_id = 0;
+    live = 0;
+    stats = SegmenterStats{};
+  }
+
+  std::size_t StateBytes() const {
+    std::size_t b = filter.state_bytes() + cur.bytes() + prev.bytes() + unlinked.capacity() * sizeof(std::int32_t);
+    b += nodes.capacity() * sizeof(Node) + free_slots.capacity() * sizeof(std::int32_t);
+    for (const Node& s : nodes)
+      b += s.adj.capacity() * sizeof(std::uint64_t) + s.earlier.capacity() * sizeof(std::int32_t) +
+           s.edges.capacity() * sizeof(EdgeSample) + s.spans.capacity() * sizeof(Span);
+    return b;
+  }
+};
+
+LineSegmenter::LineSegmenter(int width, int channels, PixelType type, const SegmenterOptions& options, int height)
+    : impl_(std::make_unique<Impl>(width, channels, type, options, height)) {}
+LineSegmenter::~LineSegmenter() = default;
+LineSegmenter::LineSegmenter(LineSegmenter&&) noexcept = default;
+LineSegmenter& LineSegmenter::operator=(LineSegmenter&&) noexcept = default;
+
+void LineSegmenter::SetCallback(SegmentCallback callback) { impl_->callback = std::move(callback); }
+
+void LineSegmenter::PushRow(const std::uint8_t* row) {
+  if (impl_->type != PixelType::kU8)
+    throw TypeMismatch(std::string("LineSegmenter::PushRow: got a uint8 row, the segmenter was made for ") +
+                       PixelTypeName(impl_->type));
+  impl_->Push(row);
+}
+
+void LineSegmenter::PushRow(const std::uint16_t* row) {
+  if (impl_->type != PixelType::kU16)
+    throw TypeMismatch(std::string("LineSegmenter::PushRow: got a uint16 row, the segmenter was made for ") +
+                       PixelTypeName(impl_->type));
+  impl_->Push(row);
+}
+
+void LineSegmenter::PushRows(const ImageView& rows) {
+  CheckInputImage(rows, "LineSegmenter::PushRows: rows");
+  if (rows.width != impl_->width)
+    throw InvalidArgument("LineSegmenter::PushRows: rows are " + std::to_string(rows.width) +
+                          " pixels wide, the segmenter was made for width " + std::to_string(impl_->width));
+  if (rows.channels != impl_->in_channels)
+    throw TypeMismatch("LineSegmenter::PushRows: rows have " + std::to_string(rows.channels) +
+                       " channels, the segmenter was made for " + std::to_string(impl_->in_channels));
+  if (rows.type != impl_->type)
+    throw TypeMismatch(std::string("LineSegmenter::PushRows: rows are ") + PixelTypeName(rows.type) +
+                       ", the segmenter was made for " + PixelTypeName(impl_->type));
+  for (int y = 0; y < rows.height; ++y) {
+    if (rows.type == PixelType::kU8) impl_->Push(rows.row<std::uint8_t>(y));
+    else impl_->Push(rows.row<std::uint16_t>(y));
+  }
+}
+
+void LineSegmenter::Finish() { impl_->Finish(); }
+void LineSegmenter::Reset() { impl_->Reset(); }
+
+std::vector<Segment> LineSegmenter::TakeSegments() {
+  std::vector<Segment> out;
+  out.swap(impl_->queue);
+  return out;
+}
+
+int LineSegmenter::width() const { return impl_->width; }
+int LineSegmenter::channels() const { return impl_->in_channels; }
+int LineSegmenter::segment_channels() const { return impl_->channels; }
+PixelType LineSegmenter::type() const { return impl_->type; }
+int LineSegmenter::rows_pushed() const { return impl_->rows_pushed; }
+int LineSegmenter::delay() const { return impl_->opt.smoothing; }
+bool LineSegmenter::finished() const { return impl_->finished; }
+const SegmenterOptions& LineSegmenter::options() const { return impl_->opt; }
+const SegmenterStats& LineSegmenter::stats() const {
+  impl_->stats.label_table_size = static_cast<std::int32_t>(impl_->nodes.size());
+  impl_->stats.state_bytes = impl_->StateBytes();
+  return impl_->stats;
+}
+
+LabelImage PaintLabels(const std::vector<Segment>& segments, int width, int height) {
+  if (width <= 0 || height <= 0)
+    throw InvalidArgument("PaintLabels: size must be positive, got " + std::to_string(width) + "x" +
+                          std::to_string(height));
+  LabelImage labels(width, height, 1, -1);
+  for (const Segment& s : segments) {
+    if (s.area > 0 && s.spans.empty())
+      throw InvalidArgument("PaintLabels: segment " + std::to_string(s.id) +
+                            " has no spans (segment with SegmenterOptions.keep_spans = true)");
+    for (const Span& sp : s.spans) {
+      if (sp.y < 0 || sp.y >= height || sp.x0 < 0 || sp.x1 > width || sp.x0 > sp.x1)
+        throw InvalidArgument("PaintLabels: span (y " + std::to_string(sp.y) + ", x " + std::to_string(sp.x0) +
+                              ".." + std::to_string(sp.x1) + ") of segment " + std::to_string(s.id) +
+                              " is outside the " + std::to_string(width) + "x" + std::to_string(height) + " image");
+      std::fill(labels.row(sp.y) + sp.x0, labels.row(sp.y) + sp.x1, s.id);
+    }
+  }
+  return labels;
+}
+
+Segmentation SegmentImage(const ImageView& image, const SegmenterOptions& options, bool with_labels) {
+  CheckInputImage(image, "SegmentImage: image");
+  SegmenterOptions opt = options;
+  if (with_labels) opt.keep_spans = true;
+  LineSegmenter seg(image.width, image.channels, image.type, opt, image.height);
+  Segmentation out;
+  out.width = image.width;
+  out.height = image.height;
+  out.channels = seg.segment_channels();
+  seg.SetCallback([&out](Segment&& s) { out.segments.push_back(std::move(s)); });
+  seg.PushRows(image);
+  seg.Finish();
+  out.stats = seg.stats();
+  if (with_labels) {
+    out.labels = PaintLabels(out.segments, image.width, image.height);
+    if (!options.keep_spans)
+      for (Segment& s : out.segments) s.spans = {};
+  }
+  return out;
+}
+
+}  // namespace segstereo
