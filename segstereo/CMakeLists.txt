@@ -8,6 +8,10 @@ set(SEGSTEREO_SOURCES
   src/rasterizer.cpp
   src/census.cpp
   src/refiner.cpp
+  src/line_filter.cpp
+  src/segment_edges.cpp
+  src/segmenter.cpp
+  src/segmenter_reference.cpp
 )
 
 add_library(segstereo ${SEGSTEREO_SOURCES})

@@ -26,3 +26,8 @@ add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -P ${PROJECT_SOURCE_DIR}/tests/consumer/run_consumer_test.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
+segstereo_add_test(test_line_filter cpp/test_line_filter.cpp)
+segstereo_add_test(test_segmenter cpp/test_segmenter.cpp)
+# The segmenter tests read real PNGs with OpenCV directly (segstereo's I/O module is separate).
+target_link_libraries(test_segmenter PRIVATE ${OpenCV_LIBS})
+target_include_directories(test_segmenter SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
