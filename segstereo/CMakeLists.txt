@@ -8,6 +8,7 @@ set(SEGSTEREO_SOURCES
   src/rasterizer.cpp
   src/census.cpp
   src/refiner.cpp
+  src/stereo_matcher.cpp
   src/line_filter.cpp
   src/segment_edges.cpp
   src/segmenter.cpp

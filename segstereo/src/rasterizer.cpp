@@ -65,14 +65,4 @@ Image<float> PaintSegmentValues(const std::vector<Segment>& segments, const std:
   return out;
 }
 
-LabelImage PaintLabels(const std::vector<Segment>& segments, int width, int height) {
-  LabelImage out(width, height, 1, -1);
-  for (const Segment& seg : segments)
-    for (const Span& s : seg.spans) {
-      CheckSpan(s, width, height, seg.id);
-      std::fill(out.row(s.y) + s.x0, out.row(s.y) + s.x1, seg.id);
-    }
-  return out;
-}
-
 }  // namespace segstereo

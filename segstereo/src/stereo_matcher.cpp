@@ -33,6 +33,7 @@ void MatcherOptions::Check() const {
   m.Check();
   plane.Check();
   graph.Check();
+  refine.Check();
 }
 
 namespace {
@@ -156,7 +157,18 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   if (o.keep_labels) result.labels = PaintLabels(ls, width, height);
   const auto t5 = Clock::now();
 
-  // 6. Optional left-right check against the right view's map painted from
+  // 6. Optional census refinement around the planes.
+  if (o.refinement) {
+    RefinerOptions fo = o.refine;
+    fo.min_disparity = o.min_disparity;
+    fo.max_disparity = o.max_disparity;
+    RefinerStats rst;
+    result.disparity = RefineDisparity(left, right, result.disparity, fo, &rst);
+    result.stats.refined_pixels = rst.refined;
+  }
+  const auto t5r = Clock::now();
+
+  // 7. Optional left-right check against the right view's map painted from
   //    the mutually matched reliable planes.
   if (o.lr_check) {
     std::vector<Plane> right_planes(rs.size());
@@ -171,7 +183,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
       const float* rr = rmap.row(y);
       for (int x = 0; x < width; ++x) {
         if (!std::isfinite(d[x])) continue;
-        const int xr = static_cast<int>(std::lround(x - d[x]));
+        const int xr = static_cast<int>(std::lround(static_cast<float>(x) - d[x]));
         if (xr < 0 || xr >= width) continue;  // outside the right view: nothing to check against
         if (std::isfinite(rr[xr]) && std::abs(rr[xr] - d[x]) > o.lr_tolerance) {
           d[x] = std::numeric_limits<float>::infinity();
@@ -189,7 +201,8 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   tm.planes = Ms(t2, t3);
   tm.graph = Ms(t3, t4);
   tm.painting = Ms(t4, t5);
-  tm.lr_check = Ms(t5, t6);
+  tm.refinement = Ms(t5, t5r);
+  tm.lr_check = Ms(t5r, t6);
   tm.total = Ms(t0, t6);
   MatcherStats& st = result.stats;
   st.left_segments = static_cast<std::int64_t>(ls.size());

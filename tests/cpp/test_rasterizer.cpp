@@ -5,6 +5,7 @@
 #include "segment_builder.hpp"
 #include "segstereo/errors.hpp"
 #include "segstereo/rasterizer.hpp"
+#include "segstereo/segmenter.hpp"
 
 namespace segstereo {
 namespace {

@@ -31,7 +31,6 @@ DisparityImage PaintDisparity(const std::vector<Segment>& segments, const std::v
 Image<float> PaintSegmentValues(const std::vector<Segment>& segments, const std::vector<float>& values, int width,
                                 int height, float fill);
 
-// Segment ids per pixel, -1 where no span covers the pixel.
-LabelImage PaintLabels(const std::vector<Segment>& segments, int width, int height);
+// (Segment ids per pixel: PaintLabels in segmenter.hpp.)
 
 }  // namespace segstereo

@@ -2,7 +2,7 @@
 // each in its own file:
 //   LineSegmenter (both views, in parallel) -> MatchSegments (segment space)
 //   -> FitPlane per matched segment -> SegmentGraph fill -> PaintDisparity
-//   -> optional left-right check.
+//   -> optional census refinement -> optional left-right check.
 #pragma once
 
 #include <cstdint>
@@ -12,6 +12,7 @@
 #include "segstereo/image.hpp"
 #include "segstereo/plane_fit.hpp"
 #include "segstereo/rasterizer.hpp"
+#include "segstereo/refiner.hpp"
 #include "segstereo/segment_graph.hpp"
 #include "segstereo/segment_matcher.hpp"
 #include "segstereo/segmenter.hpp"
@@ -43,6 +44,11 @@ struct MatcherOptions {
   bool require_mutual = true;
   int min_plane_inliers = 4;    // >= 1
 
+  // Census refinement around the painted planes (refiner.hpp): per-pixel
+  // detail the segment planes cannot carry, at O(pixels * (2*radius + 2)).
+  bool refinement = true;
+  RefinerOptions refine;  // its min/max_disparity are overridden by the bounds above
+
   // Left-right check: also paint the right view's map from the mutually
   // matched planes and invalidate left pixels whose correspondence disagrees
   // by more than lr_tolerance pixels.
@@ -64,6 +70,7 @@ struct MatchTimings {  // milliseconds, wall clock
   double planes = 0;        // plane fits of matched segments
   double graph = 0;         // adjacency graph and fill
   double painting = 0;      // dense disparity and confidence
+  double refinement = 0;    // census refinement (0 when off)
   double lr_check = 0;
   double total = 0;
 };
@@ -77,6 +84,7 @@ struct MatcherStats {
   std::int64_t unfilled = 0;        // left without a plane (+inf)
   std::int64_t pairs_evaluated = 0;
   std::int64_t min_segment_area = 0;  // the area threshold used
+  std::int64_t refined_pixels = 0;    // pixels the refiner moved off their plane
 };
 
 struct MatchResult {

@@ -1,0 +1,132 @@
+// Python bindings of the matcher stages and StereoMatcher (segstereo.match).
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "numpy_convert.hpp"
+#include "segstereo/refiner.hpp"
+#include "segstereo/stereo_matcher.hpp"
+
+namespace segstereo::py_bind {
+
+namespace py = pybind11;
+
+namespace {
+
+py::dict TimingsDict(const MatchTimings& t) {
+  py::dict d;
+  d["segmentation"] = t.segmentation;
+  d["matching"] = t.matching;
+  d["planes"] = t.planes;
+  d["graph"] = t.graph;
+  d["painting"] = t.painting;
+  d["refinement"] = t.refinement;
+  d["lr_check"] = t.lr_check;
+  d["total"] = t.total;
+  return d;
+}
+
+py::dict StatsDict(const MatcherStats& s) {
+  py::dict d;
+  d["left_segments"] = s.left_segments;
+  d["right_segments"] = s.right_segments;
+  d["matchable"] = s.matchable;
+  d["matched"] = s.matched;
+  d["reliable"] = s.reliable;
+  d["filled"] = s.filled;
+  d["unfilled"] = s.unfilled;
+  d["pairs_evaluated"] = s.pairs_evaluated;
+  d["min_segment_area"] = s.min_segment_area;
+  d["refined_pixels"] = s.refined_pixels;
+  return d;
+}
+
+}  // namespace
+
+void BindMatch(py::module_& m) {
+  py::class_<SegmentMatcherOptions>(m, "SegmentMatcherOptions", "Segment-space correspondence options (segment_matcher.hpp).")
+      .def(py::init<>())
+      .def_readwrite("candidates", &SegmentMatcherOptions::candidates)
+      .def_readwrite("disparity_slack", &SegmentMatcherOptions::disparity_slack)
+      .def_readwrite("min_row_overlap", &SegmentMatcherOptions::min_row_overlap)
+      .def_readwrite("max_height_ratio", &SegmentMatcherOptions::max_height_ratio)
+      .def_readwrite("max_area_ratio", &SegmentMatcherOptions::max_area_ratio)
+      .def_readwrite("max_colour_diff", &SegmentMatcherOptions::max_colour_diff)
+      .def_readwrite("edge_tolerance", &SegmentMatcherOptions::edge_tolerance)
+      .def_readwrite("occlusion_penalty", &SegmentMatcherOptions::occlusion_penalty)
+      .def_readwrite("slant_allowance", &SegmentMatcherOptions::slant_allowance)
+      .def_readwrite("w_vertical", &SegmentMatcherOptions::w_vertical)
+      .def_readwrite("w_colour", &SegmentMatcherOptions::w_colour)
+      .def_readwrite("w_area", &SegmentMatcherOptions::w_area)
+      .def_readwrite("uniqueness", &SegmentMatcherOptions::uniqueness)
+      .def_readwrite("bands", &SegmentMatcherOptions::bands)
+      .def("check", &SegmentMatcherOptions::Check);
+  py::class_<PlaneFitOptions>(m, "PlaneFitOptions", "Robust plane fit options (plane_fit.hpp).")
+      .def(py::init<>())
+      .def_readwrite("inlier_threshold", &PlaneFitOptions::inlier_threshold)
+      .def_readwrite("iterations", &PlaneFitOptions::iterations)
+      .def_readwrite("min_points_slanted", &PlaneFitOptions::min_points_slanted)
+      .def_readwrite("min_extent_x", &PlaneFitOptions::min_extent_x)
+      .def_readwrite("min_extent_y", &PlaneFitOptions::min_extent_y)
+      .def_readwrite("max_slope", &PlaneFitOptions::max_slope)
+      .def("check", &PlaneFitOptions::Check);
+  py::class_<SegmentGraphOptions>(m, "SegmentGraphOptions", "Segment graph fill options (segment_graph.hpp).")
+      .def(py::init<>())
+      .def_readwrite("step_cost", &SegmentGraphOptions::step_cost)
+      .def_readwrite("colour_weight", &SegmentGraphOptions::colour_weight)
+      .def_readwrite("max_fill_cost", &SegmentGraphOptions::max_fill_cost)
+      .def_readwrite("background_bias", &SegmentGraphOptions::background_bias)
+      .def("check", &SegmentGraphOptions::Check);
+  py::class_<RefinerOptions>(m, "RefinerOptions", "Census refinement options (refiner.hpp).")
+      .def(py::init<>())
+      .def_readwrite("radius", &RefinerOptions::radius)
+      .def_readwrite("pattern", &RefinerOptions::pattern)
+      .def_readwrite("window", &RefinerOptions::window)
+      .def_readwrite("min_margin", &RefinerOptions::min_margin)
+      .def_readwrite("subpixel", &RefinerOptions::subpixel)
+      .def("check", &RefinerOptions::Check);
+  py::class_<MatcherOptions>(m, "MatcherOptions", "StereoMatcher options (stereo_matcher.hpp).")
+      .def(py::init<>())
+      .def_readwrite("min_disparity", &MatcherOptions::min_disparity)
+      .def_readwrite("max_disparity", &MatcherOptions::max_disparity)
+      .def_readwrite("segmenter", &MatcherOptions::segmenter)
+      .def_readwrite("matching", &MatcherOptions::matching)
+      .def_readwrite("plane", &MatcherOptions::plane)
+      .def_readwrite("graph", &MatcherOptions::graph)
+      .def_readwrite("refine", &MatcherOptions::refine)
+      .def_readwrite("refinement", &MatcherOptions::refinement)
+      .def_readwrite("min_segment_fraction", &MatcherOptions::min_segment_fraction)
+      .def_readwrite("max_match_cost", &MatcherOptions::max_match_cost)
+      .def_readwrite("require_unique", &MatcherOptions::require_unique)
+      .def_readwrite("require_mutual", &MatcherOptions::require_mutual)
+      .def_readwrite("min_plane_inliers", &MatcherOptions::min_plane_inliers)
+      .def_readwrite("lr_check", &MatcherOptions::lr_check)
+      .def_readwrite("lr_tolerance", &MatcherOptions::lr_tolerance)
+      .def_readwrite("threads", &MatcherOptions::threads)
+      .def_readwrite("keep_labels", &MatcherOptions::keep_labels)
+      .def("check", &MatcherOptions::Check);
+
+  m.def(
+      "_match",
+      [](const py::handle& left, const py::handle& right, const MatcherOptions& options) {
+        ArrayImage l = ToInputImage(left, "left");
+        ArrayImage r = ToInputImage(right, "right");
+        MatchResult res;
+        {
+          py::gil_scoped_release release;
+          StereoMatcher matcher(options);
+          res = matcher.Compute(l.view, r.view);
+        }
+        py::dict out;
+        out["timings"] = TimingsDict(res.timings);
+        out["stats"] = StatsDict(res.stats);
+        out["disparity"] = ToNumpy(std::move(res.disparity));
+        out["confidence"] = ToNumpy(std::move(res.confidence));
+        out["labels"] = res.labels.empty() ? py::object(py::none()) : py::object(ToNumpy(std::move(res.labels)));
+        return out;
+      },
+      py::arg("left"), py::arg("right"), py::arg("options"),
+      "Runs StereoMatcher; returns a dict (disparity, confidence, labels, timings, stats). Use segstereo.match.");
+}
+
+}  // namespace segstereo::py_bind

@@ -1,0 +1,109 @@
+"""segstereo.match: the segment-based stereo matcher from Python."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _core
+
+# Sub-option structs of MatcherOptions, searched in this order for a flat
+# keyword name (names are unique across them; checked below).
+_GROUPS = ("segmenter", "matching", "plane", "graph", "refine")
+
+
+def _fields(obj: Any) -> set[str]:
+    return {n for n in dir(obj) if not n.startswith("_") and not callable(getattr(obj, n))}
+
+
+def _option_index() -> dict[str, str | None]:
+    base = _core.MatcherOptions()
+    index: dict[str, str | None] = {n: None for n in _fields(base) if n not in _GROUPS}
+    for g in _GROUPS:
+        for n in _fields(getattr(base, g)):
+            if n in index:
+                raise RuntimeError(f"option name {n!r} is ambiguous between groups")  # a bindings bug
+            index[n] = g
+    return index
+
+
+_INDEX = _option_index()
+
+
+def option_names() -> list[str]:
+    """Every keyword option `match` accepts (MatcherOptions fields, flattened)."""
+    return sorted(_INDEX)
+
+
+def make_options(ndisp: float | None = None, min_disparity: float = 0.0, **options: Any) -> "_core.MatcherOptions":
+    """Builds MatcherOptions from flat keyword names (see option_names()).
+
+    ndisp, if given, bounds the search to [min_disparity, min_disparity + ndisp].
+    Unknown names raise TypeError; bad values raise ValueError.
+    """
+    opts = _core.MatcherOptions()
+    if not isinstance(min_disparity, (int, float)) or not math.isfinite(min_disparity):
+        raise ValueError(f"min_disparity must be a finite number, got {min_disparity!r}")
+    opts.min_disparity = float(min_disparity)
+    if ndisp is not None:
+        if not isinstance(ndisp, (int, float)) or not (ndisp > 0) or not math.isfinite(ndisp):
+            raise ValueError(f"ndisp must be a positive finite number of pixels, got {ndisp!r}")
+        opts.max_disparity = float(min_disparity) + float(ndisp)
+    for name, value in options.items():
+        if name not in _INDEX:
+            raise TypeError(f"unknown option {name!r}; allowed: {', '.join(option_names())}")
+        group = _INDEX[name]
+        target = opts if group is None else getattr(opts, group)
+        try:
+            setattr(target, name, value)
+        except TypeError as e:
+            raise TypeError(f"option {name!r}: {e}") from None
+        if group is not None:
+            setattr(opts, group, target)  # pybind returns copies of nested structs
+    opts.check()
+    return opts
+
+
+@dataclass
+class MatchResult:
+    """Result of segstereo.match.
+
+    disparity: float32 (H, W), left reference, +inf invalid.
+    confidence: float32 (H, W) in [0, 1], 0 where invalid.
+    valid: bool (H, W), finite disparity.
+    labels: int32 (H, W) left segment ids, or None unless keep_labels=True.
+    timings: milliseconds per stage (segmentation, matching, planes, graph,
+      painting, refinement, lr_check, total).
+    stats: segment counts (left/right segments, matchable, matched, reliable,
+      filled, unfilled, pairs_evaluated, min_segment_area, refined_pixels).
+    """
+
+    disparity: np.ndarray
+    confidence: np.ndarray
+    labels: np.ndarray | None
+    timings: dict[str, float] = field(default_factory=dict)
+    stats: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def valid(self) -> np.ndarray:
+        return np.isfinite(self.disparity)
+
+
+def match(left: np.ndarray, right: np.ndarray, ndisp: float | None = None, min_disparity: float = 0.0,
+          **options: Any) -> MatchResult:
+    """Dense disparity of a rectified pair by segment matching.
+
+    left, right: numpy (H, W) or (H, W, C), uint8 or uint16, C in {1, 3, 4},
+    same shape; non-contiguous views are fine. ndisp: optional pixel bound on
+    the disparity range (e.g. calib.txt's ndisp); the search is otherwise
+    bounded in segments (option `candidates`). Other keyword options are
+    MatcherOptions fields by name (segstereo.matching.option_names()).
+    Releases the GIL while it runs.
+    """
+    opts = make_options(ndisp=ndisp, min_disparity=min_disparity, **options)
+    out = _core._match(left, right, opts)
+    return MatchResult(disparity=out["disparity"], confidence=out["confidence"], labels=out["labels"],
+                       timings=dict(out["timings"]), stats=dict(out["stats"]))
