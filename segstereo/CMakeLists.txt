@@ -1,6 +1,10 @@
 # The segstereo library: one stage per file (see DEVELOPERS.md for the map).
 set(SEGSTEREO_SOURCES
   src/image.cpp
+  src/io.cpp
+  src/calib.cpp
+  src/evaluate.cpp
+  src/sgbm.cpp
 )
 
 add_library(segstereo ${SEGSTEREO_SOURCES})
