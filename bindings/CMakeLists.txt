@@ -2,11 +2,18 @@
 # scikit-build-core (pyproject.toml); a plain CMake build can too with
 # -DSEGSTEREO_BUILD_PYTHON=ON.
 find_package(Python 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
-find_package(pybind11 CONFIG REQUIRED)
+# Prefer the interpreter's pybind11: numpy 2 needs pybind11 >= 2.12 (older
+# versions read numpy's dtype struct with the numpy 1 layout).
+execute_process(COMMAND ${Python_EXECUTABLE} -m pybind11 --cmakedir OUTPUT_VARIABLE _py_pybind11_dir
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+find_package(pybind11 CONFIG REQUIRED HINTS ${_py_pybind11_dir})
 
 python_add_library(_core MODULE WITH_SOABI
   module.cpp
   numpy_convert.cpp
+  io.cpp
+  evaluate.cpp
+  sgbm.cpp
 )
 target_link_libraries(_core PRIVATE segstereo::segstereo pybind11::headers)
 target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -5,7 +5,16 @@
 
 namespace py = pybind11;
 
+namespace segstereo::py_bind {
+void BindIo(py::module_& m);
+void BindEvaluate(py::module_& m);
+void BindSgbm(py::module_& m);
+}  // namespace segstereo::py_bind
+
 PYBIND11_MODULE(_core, m) {
   m.doc() = "segstereo native core (C++). Use the segstereo package, not this module directly.";
   segstereo::py_bind::RegisterExceptions(m);
+  segstereo::py_bind::BindIo(m);
+  segstereo::py_bind::BindEvaluate(m);
+  segstereo::py_bind::BindSgbm(m);
 }

@@ -1,0 +1,47 @@
+// Python bindings of sgbm.hpp.
+#include <pybind11/pybind11.h>
+
+#include "numpy_convert.hpp"
+#include "segstereo/sgbm.hpp"
+
+namespace segstereo::py_bind {
+
+void BindSgbm(py::module_& m) {
+  py::enum_<SgbmMode>(m, "SgbmMode", "cv::StereoSGBM path modes")
+      .value("SGBM", SgbmMode::kSgbm)
+      .value("HH", SgbmMode::kHH)
+      .value("SGBM_3WAY", SgbmMode::kSgbm3Way)
+      .value("HH4", SgbmMode::kHH4);
+  py::class_<SgbmOptions>(m, "SgbmOptions", "Options of run_sgbm; fields as in sgbm.hpp")
+      .def(py::init<>())
+      .def_readwrite("ndisp", &SgbmOptions::ndisp)
+      .def_readwrite("min_disparity", &SgbmOptions::min_disparity)
+      .def_readwrite("block_size", &SgbmOptions::block_size)
+      .def_readwrite("p1", &SgbmOptions::p1)
+      .def_readwrite("p2", &SgbmOptions::p2)
+      .def_readwrite("uniqueness_ratio", &SgbmOptions::uniqueness_ratio)
+      .def_readwrite("disp12_max_diff", &SgbmOptions::disp12_max_diff)
+      .def_readwrite("speckle_window_size", &SgbmOptions::speckle_window_size)
+      .def_readwrite("speckle_range", &SgbmOptions::speckle_range)
+      .def_readwrite("pre_filter_cap", &SgbmOptions::pre_filter_cap)
+      .def_readwrite("mode", &SgbmOptions::mode)
+      .def_readwrite("pad_left", &SgbmOptions::pad_left)
+      .def("check", &SgbmOptions::Check, "raises ValueError naming the first bad field")
+      .def("num_disparities", &SgbmOptions::NumDisparities, "ndisp rounded up to a multiple of 16");
+  m.def(
+      "run_sgbm",
+      [](const py::handle& left, const py::handle& right, const SgbmOptions& options) {
+        ArrayImage l = ToInputImage(left, "sgbm: left");
+        ArrayImage r = ToInputImage(right, "sgbm: right");
+        DisparityImage d;
+        {
+          py::gil_scoped_release release;
+          d = RunSgbm(l.view, r.view, options);
+        }
+        return ToNumpy(std::move(d));
+      },
+      py::arg("left"), py::arg("right"), py::arg("options"),
+      "OpenCV StereoSGBM on one thread: float32 disparity, +inf invalid.");
+}
+
+}  // namespace segstereo::py_bind
