@@ -6,5 +6,20 @@ reference (x_right = x_left - d); invalid is +inf. Images are numpy arrays
 """
 
 from . import _core  # noqa: F401  (fails loudly if the extension is missing)
+from .io import (  # noqa: F401
+    disparity_to_depth,
+    read_calib,
+    read_image,
+    read_kitti_calib,
+    read_kitti_disparity,
+    read_pfm,
+    write_calib,
+    write_image,
+    write_kitti_disparity,
+    write_pfm,
+)
+from .metrics import EvalResult, downsample_disparity, evaluate  # noqa: F401
+from .scenes import Scene, evaluate_scene, list_scenes, load_scene  # noqa: F401
+from . import baselines, methods, viz  # noqa: F401,E402
 
 __version__ = "0.1.0"

@@ -1,0 +1,80 @@
+"""Disparity metrics (Middlebury v3 and KITTI); exact definitions in docs/METRICS.md."""
+
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+
+from . import _core
+
+__all__ = ["evaluate", "EvalResult", "METRIC_KEYS", "metric_label", "downsample_disparity"]
+
+EvalResult = _core.EvalResult
+
+#: Keys of ``EvalResult.as_dict()`` (also its attribute names), in table order.
+METRIC_KEYS = tuple(EvalResult.keys())
+
+
+def metric_label(key: str) -> str:
+    """The Middlebury/KITTI column label of a metric key (``"bad2_0"`` -> ``"bad2.0"``, ``"a90"`` -> ``"A90"``)."""
+    return EvalResult.label(key)
+
+
+def evaluate(
+    disp: np.ndarray,
+    gt: np.ndarray,
+    mask: Optional[np.ndarray] = None,
+    *,
+    scale: float = 1.0,
+    full_resolution_units: bool = False,
+) -> EvalResult:
+    """Score a float32 (H, W) disparity against float32 ground truth (+inf = unknown).
+
+    Evaluated pixels: finite ``gt``, and inside ``mask`` when given (uint8: 255 =
+    evaluate, as in Middlebury's mask0nocc.png; or bool: True = evaluate). A
+    non-finite prediction is invalid and counts as bad for every bad-t and D1.
+
+    ``scale`` is the result's resolution relative to full resolution (0.25 for
+    quarter size); with ``full_resolution_units=True`` every absolute error is
+    multiplied by ``1/scale`` before thresholding and before avgerr/rms/A50..A99
+    (Middlebury's web-table units). Without it ``scale`` has no effect.
+
+    The result has attributes and ``as_dict()`` keys ``bad0_5 bad1_0 bad2_0
+    bad4_0 invalid density avgerr rms a50 a90 a95 a99 d1 n n_valid``;
+    ``result["bad2.0"]`` style labels work too.
+    """
+    return _core.evaluate(disp, gt, mask, scale=float(scale), full_resolution_units=bool(full_resolution_units))
+
+
+def downsample_disparity(disp: np.ndarray, factor: int = 2) -> np.ndarray:
+    """Block-downsample a disparity map by an integer factor, keeping its pixel units.
+
+    The output is (H // factor, W // factor) (a trailing partial row/column is
+    dropped). Each output pixel is the mean (in float64, then cast to float32)
+    of the finite values of its factor x factor block when at least half of the
+    block (ceil(factor^2 / 2) values; 2 of 4 for factor 2) is finite, else +inf.
+    Disparities are *not* rescaled: multiply by ``1 / factor`` to express them
+    in the smaller image's pixels.
+    """
+    if not isinstance(disp, np.ndarray):
+        raise TypeError(f"downsample_disparity: expected a numpy array, got {type(disp).__name__}")
+    if disp.ndim != 2:
+        raise TypeError(f"downsample_disparity: expected a 2-D (H, W) array, got shape {disp.shape}")
+    if disp.dtype != np.float32:
+        raise TypeError(f"downsample_disparity: dtype {disp.dtype} is not supported; allowed: float32")
+    if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
+        raise ValueError(f"downsample_disparity: factor must be an integer >= 1, got {factor!r}")
+    factor = int(factor)
+    h, w = disp.shape[0] // factor, disp.shape[1] // factor
+    if h == 0 or w == 0:
+        raise ValueError(f"downsample_disparity: a {disp.shape} map is smaller than one {factor}x{factor} block")
+    blocks = disp[: h * factor, : w * factor].astype(np.float64).reshape(h, factor, w, factor)
+    finite = np.isfinite(blocks)
+    count = finite.sum(axis=(1, 3))
+    total = np.where(finite, blocks, 0.0).sum(axis=(1, 3))
+    need = (factor * factor + 1) // 2
+    out = np.full((h, w), np.inf, dtype=np.float64)
+    ok = count >= need
+    out[ok] = total[ok] / count[ok]
+    return out.astype(np.float32)
