@@ -15,3 +15,10 @@ function(segstereo_add_test name)
 endfunction()
 
 segstereo_add_test(test_image cpp/test_image.cpp)
+segstereo_add_test(test_io cpp/test_io.cpp)
+segstereo_add_test(test_calib cpp/test_calib.cpp)
+segstereo_add_test(test_evaluate cpp/test_evaluate.cpp)
+segstereo_add_test(test_sgbm cpp/test_sgbm.cpp)
+# test_sgbm checks that the OpenCV thread count is restored.
+target_link_libraries(test_sgbm PRIVATE ${OpenCV_LIBS})
+target_include_directories(test_sgbm SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -178,9 +178,11 @@ Image<float> ReadPfm(const std::string& path) {
   const char terminator = head[data_offset];
   ++data_offset;
 
-  const std::uint64_t samples =
-      static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) * static_cast<std::uint64_t>(channels);
-  const std::uint64_t expected = samples * 4;  // < 2^31 * 2^31 * 3 * 4: no overflow
+  // width * height < 2^62 fits; a product beyond the file size cannot be
+  // satisfied, and checking that first keeps "* channels * 4" from overflowing.
+  const std::uint64_t pixels = static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height);
+  const std::uint64_t expected =
+      pixels > file_size ? std::numeric_limits<std::uint64_t>::max() : pixels * static_cast<std::uint64_t>(channels) * 4;
   std::uint64_t available = file_size - data_offset;
   // Tolerate a "\r\n" line end (files written on Windows) when the byte count says so.
   if (terminator == '\r' && available == expected + 1 && data_offset < head.size() && head[data_offset] == '\n') {
@@ -188,9 +190,12 @@ Image<float> ReadPfm(const std::string& path) {
     --available;
   }
   const std::string dims = std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(channels);
-  if (available < expected)
-    throw FormatError(where + "truncated: the header says " + dims + " floats (" + std::to_string(expected) +
-                      " bytes of data) but the file has only " + std::to_string(available) + " bytes after the header");
+  if (available < expected) {
+    const std::string need = pixels > file_size ? std::string("more bytes of data than the file has")
+                                                : std::to_string(expected) + " bytes of data";
+    throw FormatError(where + "truncated: the header says " + dims + " floats (" + need +
+                      ") but the file has only " + std::to_string(available) + " bytes after the header");
+  }
   if (available > expected)
     throw FormatError(where + std::to_string(available - expected) + " unexpected bytes after the " +
                       std::to_string(expected) + " bytes of data the header (" + dims +
@@ -381,10 +386,11 @@ void WriteKittiDisparity(const std::string& path, const ImageView& disparity) {
       if (std::isnan(d)) throw InvalidArgument(where + "NaN disparity" + at() + "; use +inf for invalid pixels");
       if (d < 0) throw InvalidArgument(where + "negative disparity " + std::to_string(d) + at() +
                                        "; KITTI PNGs hold 0 <= d < 256 (+inf = invalid)");
-      const long v = std::lround(static_cast<double>(d) * 256.0);
-      if (v > 65535)
+      // Range check before lround: a huge d would overflow it.
+      if (static_cast<double>(d) * 256.0 >= 65535.5)
         throw InvalidArgument(where + "disparity " + std::to_string(d) + at() +
                               " is too large; KITTI PNGs hold at most 65535/256 = 255.996");
+      const long v = std::lround(static_cast<double>(d) * 256.0);
       // A valid pixel must stay valid: 0 is the invalid code.
       dst[x] = static_cast<std::uint16_t>(v == 0 ? 1 : v);
     }
