@@ -13,6 +13,10 @@ set(SEGSTEREO_SOURCES
   src/segment_edges.cpp
   src/segmenter.cpp
   src/segmenter_reference.cpp
+  src/io.cpp
+  src/calib.cpp
+  src/evaluate.cpp
+  src/sgbm.cpp
 )
 
 add_library(segstereo ${SEGSTEREO_SOURCES})

@@ -31,3 +31,10 @@ segstereo_add_test(test_segmenter cpp/test_segmenter.cpp)
 # The segmenter tests read real PNGs with OpenCV directly (segstereo's I/O module is separate).
 target_link_libraries(test_segmenter PRIVATE ${OpenCV_LIBS})
 target_include_directories(test_segmenter SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+segstereo_add_test(test_io cpp/test_io.cpp)
+segstereo_add_test(test_calib cpp/test_calib.cpp)
+segstereo_add_test(test_evaluate cpp/test_evaluate.cpp)
+segstereo_add_test(test_sgbm cpp/test_sgbm.cpp)
+# test_sgbm checks that the OpenCV thread count is restored.
+target_link_libraries(test_sgbm PRIVATE ${OpenCV_LIBS})
+target_include_directories(test_sgbm SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
