@@ -14,6 +14,7 @@ python_add_library(_core MODULE WITH_SOABI
   io.cpp
   evaluate.cpp
   sgbm.cpp
+  match.cpp
 )
 target_link_libraries(_core PRIVATE segstereo::segstereo pybind11::headers)
 target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

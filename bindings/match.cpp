@@ -44,6 +44,20 @@ py::dict StatsDict(const MatcherStats& s) {
 }  // namespace
 
 void BindMatch(py::module_& m) {
+  // TEMPORARY until the segmenter bindings land: register SegmenterOptions if nobody did.
+  if (!py::detail::get_type_info(typeid(SegmenterOptions))) {
+    py::class_<SegmenterOptions>(m, "SegmenterOptions")
+        .def(py::init<>())
+        .def_readwrite("colour", &SegmenterOptions::colour)
+        .def_readwrite("smoothing", &SegmenterOptions::smoothing)
+        .def_readwrite("run_threshold", &SegmenterOptions::run_threshold)
+        .def_readwrite("step_threshold", &SegmenterOptions::step_threshold)
+        .def_readwrite("link_threshold", &SegmenterOptions::link_threshold)
+        .def_readwrite("connectivity", &SegmenterOptions::connectivity)
+        .def_readwrite("edge_samples", &SegmenterOptions::edge_samples)
+        .def_readwrite("min_segment_area", &SegmenterOptions::min_segment_area)
+        .def_readwrite("input_max", &SegmenterOptions::input_max);
+  }
   py::class_<SegmentMatcherOptions>(m, "SegmentMatcherOptions", "Segment-space correspondence options (segment_matcher.hpp).")
       .def(py::init<>())
       .def_readwrite("candidates", &SegmentMatcherOptions::candidates)
@@ -122,6 +136,37 @@ void BindMatch(py::module_& m) {
         out["stats"] = StatsDict(res.stats);
         out["disparity"] = ToNumpy(std::move(res.disparity));
         out["confidence"] = ToNumpy(std::move(res.confidence));
+        {
+          const std::size_t n = res.matches.size();
+          py::array_t<std::int32_t> right(n), source(n);
+          py::array_t<float> cost(n), second(n), disp(n);
+          py::array_t<bool> unique(n), mutual(n);
+          py::array_t<double> plane({static_cast<py::ssize_t>(n), py::ssize_t{3}});
+          for (std::size_t i = 0; i < n; ++i) {
+            right.mutable_at(i) = res.matches[i].right;
+            cost.mutable_at(i) = res.matches[i].cost;
+            second.mutable_at(i) = res.matches[i].second_cost;
+            disp.mutable_at(i) = res.matches[i].disparity;
+            unique.mutable_at(i) = res.matches[i].unique;
+            mutual.mutable_at(i) = res.matches[i].mutual;
+            source.mutable_at(i) = res.plane_source[i];
+            const Plane& p = res.planes[i];
+            plane.mutable_at(i, 0) = p.valid ? p.a : NAN;
+            plane.mutable_at(i, 1) = p.valid ? p.b : NAN;
+            plane.mutable_at(i, 2) = p.valid ? p.c : NAN;
+          }
+          py::dict seg;
+          seg["right"] = right;
+          seg["cost"] = cost;
+          seg["second_cost"] = second;
+          seg["disparity"] = disp;
+          seg["unique"] = unique;
+          seg["mutual"] = mutual;
+          seg["plane_source"] = source;
+          seg["plane"] = plane;
+          out["segments"] = seg;
+        }
+        out["right_labels"] = res.right_labels.empty() ? py::object(py::none()) : py::object(ToNumpy(std::move(res.right_labels)));
         out["labels"] = res.labels.empty() ? py::object(py::none()) : py::object(ToNumpy(std::move(res.labels)));
         return out;
       },

@@ -9,6 +9,7 @@ namespace segstereo::py_bind {
 void BindIo(py::module_& m);
 void BindEvaluate(py::module_& m);
 void BindSgbm(py::module_& m);
+void BindMatch(py::module_& m);
 }  // namespace segstereo::py_bind
 
 PYBIND11_MODULE(_core, m) {
@@ -17,4 +18,5 @@ PYBIND11_MODULE(_core, m) {
   segstereo::py_bind::BindIo(m);
   segstereo::py_bind::BindEvaluate(m);
   segstereo::py_bind::BindSgbm(m);
+  segstereo::py_bind::BindMatch(m);
 }

@@ -74,18 +74,24 @@ class MatchResult:
     disparity: float32 (H, W), left reference, +inf invalid.
     confidence: float32 (H, W) in [0, 1], 0 where invalid.
     valid: bool (H, W), finite disparity.
-    labels: int32 (H, W) left segment ids, or None unless keep_labels=True.
+    labels, right_labels: int32 (H, W) segment ids of each view, or None
+      unless keep_labels=True.
     timings: milliseconds per stage (segmentation, matching, planes, graph,
       painting, refinement, lr_check, total).
     stats: segment counts (left/right segments, matchable, matched, reliable,
       filled, unfilled, pairs_evaluated, min_segment_area, refined_pixels).
+    segments: per left segment (index = label): right (best right segment or
+      -1), cost, second_cost, disparity, unique, mutual, plane_source (the
+      reliable segment whose plane it took, -1 none), plane (a, b, c; NaN none).
     """
 
     disparity: np.ndarray
     confidence: np.ndarray
     labels: np.ndarray | None
+    right_labels: np.ndarray | None = None
     timings: dict[str, float] = field(default_factory=dict)
     stats: dict[str, int] = field(default_factory=dict)
+    segments: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def valid(self) -> np.ndarray:
@@ -105,5 +111,5 @@ def match(left: np.ndarray, right: np.ndarray, ndisp: float | None = None, min_d
     """
     opts = make_options(ndisp=ndisp, min_disparity=min_disparity, **options)
     out = _core._match(left, right, opts)
-    return MatchResult(disparity=out["disparity"], confidence=out["confidence"], labels=out["labels"],
-                       timings=dict(out["timings"]), stats=dict(out["stats"]))
+    return MatchResult(disparity=out["disparity"], confidence=out["confidence"], labels=out["labels"], right_labels=out["right_labels"],
+                       timings=dict(out["timings"]), stats=dict(out["stats"]), segments=dict(out["segments"]))

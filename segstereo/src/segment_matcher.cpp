@@ -32,6 +32,7 @@ void SegmentMatcherOptions::Check() const {
   if (!(w_area >= 0)) fail("w_area", ">= 0", w_area);
   if (!(uniqueness > 0 && uniqueness <= 1)) fail("uniqueness", "in (0, 1]", uniqueness);
   if (bands < 1) fail("bands", ">= 1", bands);
+  if (image_width < 0) fail("image_width", ">= 0", image_width);
 }
 
 namespace {
@@ -42,17 +43,19 @@ struct SharedRows {
   int n = 0;
   // Fixed small arrays would cap K; vectors reused per thread instead.
   std::vector<double> y, dl, dr, xl, xr;
+  // Rows whose left (right) boundary is a real edge in both views, as
+  // (y, displacement) lists for the robust lines.
+  std::vector<double> yl, dlv, yr, drv;
+  std::vector<char> okl, okr;
   void clear() {
     n = 0;
-    y.clear();
-    dl.clear();
-    dr.clear();
-    xl.clear();
-    xr.clear();
+    for (auto* v : {&y, &dl, &dr, &xl, &xr, &yl, &dlv, &yr, &drv}) v->clear();
+    okl.clear();
+    okr.clear();
   }
 };
 
-void CollectSharedRows(const Segment& l, const Segment& r, SharedRows* rows) {
+void CollectSharedRows(const Segment& l, const Segment& r, int width, SharedRows* rows) {
   rows->clear();
   const int s = std::max(l.sample_stride, r.sample_stride);
   std::size_t i = 0, j = 0;
@@ -65,11 +68,24 @@ void CollectSharedRows(const Segment& l, const Segment& r, SharedRows* rows) {
       ++j;
     } else {
       if (a.y % s == 0) {
+        const double dl = static_cast<double>(a.left) - b.left, dr = static_cast<double>(a.right) - b.right;
+        const bool okl = a.x_left > 0 && b.x_left > 0;
+        const bool okr = width <= 0 || (a.x_right < width - 1 && b.x_right < width - 1);
         rows->y.push_back(a.y);
-        rows->dl.push_back(static_cast<double>(a.left) - b.left);
-        rows->dr.push_back(static_cast<double>(a.right) - b.right);
+        rows->dl.push_back(dl);
+        rows->dr.push_back(dr);
         rows->xl.push_back(a.left);
         rows->xr.push_back(a.right);
+        rows->okl.push_back(okl);
+        rows->okr.push_back(okr);
+        if (okl) {
+          rows->yl.push_back(a.y);
+          rows->dlv.push_back(dl);
+        }
+        if (okr) {
+          rows->yr.push_back(a.y);
+          rows->drv.push_back(dr);
+        }
         ++rows->n;
       }
       ++i;
@@ -139,36 +155,50 @@ PairEvaluation EvaluatePairImpl(const Segment& l, const Segment& r, const Segmen
   if (colour > o.max_colour_diff) return ev;
 
   SharedRows& rows = scratch->rows;
-  CollectSharedRows(l, r, &rows);
-  if (rows.n == 0) return ev;
+  CollectSharedRows(l, r, o.image_width, &rows);
+  const bool has_l = !rows.yl.empty(), has_r = !rows.yr.empty();
+  if (!has_l && !has_r) return ev;
   const double tol = o.edge_tolerance;
-  const Line ll = RobustLine(rows.y, rows.dl, tol, &scratch->tmp);
-  const Line lr = RobustLine(rows.y, rows.dr, tol, &scratch->tmp);
   const double yc = l.cy();
-  const double vl = ll.at(yc), vr = lr.at(yc);
   double edge;
-  if (std::abs(vl - vr) <= tol + o.slant_allowance * l.width()) {
-    // Both boundaries agree: the pair is seen whole in both views.
-    edge = 0.5 * (ll.spread + lr.spread) + 0.25 * std::min(std::abs(vl - vr), tol);
-    ev.disparity = 0.5 * (vl + vr);
-    ev.slope_y = 0.5 * (ll.slope + lr.slope);
-    ev.left_edge_used = ev.right_edge_used = true;
+  if (has_l && has_r) {
+    const Line ll = RobustLine(rows.yl, rows.dlv, tol, &scratch->tmp);
+    const Line lr = RobustLine(rows.yr, rows.drv, tol, &scratch->tmp);
+    const double vl = ll.at(yc), vr = lr.at(yc);
+    if (std::abs(vl - vr) <= tol + o.slant_allowance * l.width()) {
+      // Both boundaries agree: the pair is seen whole in both views.
+      edge = 0.5 * (ll.spread + lr.spread) + 0.25 * std::min(std::abs(vl - vr), tol);
+      ev.disparity = 0.5 * (vl + vr);
+      ev.slope_y = 0.5 * (ll.slope + lr.slope);
+      ev.left_edge_used = ev.right_edge_used = true;
+    } else {
+      // At an occlusion the boundary next to the nearer surface moves with
+      // it, so the smaller disparity belongs to the segment itself.
+      const bool use_left = vl <= vr;
+      const Line& own = use_left ? ll : lr;
+      edge = own.spread + o.occlusion_penalty * tol;
+      ev.disparity = use_left ? vl : vr;
+      ev.slope_y = own.slope;
+      ev.left_edge_used = use_left;
+      ev.right_edge_used = !use_left;
+    }
   } else {
-    // At an occlusion the boundary next to the nearer surface moves with it,
-    // so the smaller disparity belongs to the segment itself.
-    const bool use_left = vl <= vr;
-    const Line& own = use_left ? ll : lr;
-    edge = own.spread + o.occlusion_penalty * tol;
-    ev.disparity = use_left ? vl : vr;
-    ev.slope_y = own.slope;
-    ev.left_edge_used = use_left;
-    ev.right_edge_used = !use_left;
+    // Only one boundary is inside the frame: it alone decides, at the price
+    // of the occlusion penalty (nothing confirms it).
+    const Line one = has_l ? RobustLine(rows.yl, rows.dlv, tol, &scratch->tmp)
+                           : RobustLine(rows.yr, rows.drv, tol, &scratch->tmp);
+    edge = one.spread + o.occlusion_penalty * tol;
+    ev.disparity = one.at(yc);
+    ev.slope_y = one.slope;
+    ev.left_edge_used = has_l;
+    ev.right_edge_used = has_r;
   }
   if (ev.disparity < o.min_disparity - o.disparity_slack || ev.disparity > o.max_disparity + o.disparity_slack)
     return ev;
   const double vertical = std::min(1.0, (std::abs(l.y0 - r.y0) + std::abs(l.y1 - r.y1)) / static_cast<double>(hmin));
   ev.compatible = true;
   ev.rows = rows.n;
+  ev.image_width = o.image_width;
   ev.cost = edge / tol + o.w_vertical * vertical + o.w_colour * colour / o.max_colour_diff +
             o.w_area * std::log(amax / amin);
   return ev;
@@ -262,12 +292,12 @@ PairEvaluation EvaluatePair(const Segment& left, const Segment& right, const Seg
 std::vector<DisparityPoint> EdgeCorrespondences(const Segment& left, const Segment& right,
                                                 const PairEvaluation& eval) {
   SharedRows rows;
-  CollectSharedRows(left, right, &rows);
+  CollectSharedRows(left, right, eval.image_width, &rows);
   std::vector<DisparityPoint> pts;
   pts.reserve(static_cast<std::size_t>(2 * rows.n));
-  for (int k = 0; k < rows.n; ++k) {
-    if (eval.left_edge_used) pts.push_back({rows.xl[k], rows.y[k], rows.dl[k], 1.0});
-    if (eval.right_edge_used) pts.push_back({rows.xr[k], rows.y[k], rows.dr[k], 1.0});
+  for (std::size_t k = 0; k < static_cast<std::size_t>(rows.n); ++k) {
+    if (eval.left_edge_used && rows.okl[k]) pts.push_back({rows.xl[k], rows.y[k], rows.dl[k], 1.0});
+    if (eval.right_edge_used && rows.okr[k]) pts.push_back({rows.xr[k], rows.y[k], rows.dr[k], 1.0});
   }
   return pts;
 }

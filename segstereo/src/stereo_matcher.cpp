@@ -85,7 +85,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
                                                static_cast<std::int64_t>(std::ceil(o.min_segment_fraction * area)));
   SegmenterOptions so_left = so, so_right = so;
   so_left.keep_spans = true;        // the painter needs the left spans
-  so_right.keep_spans = o.lr_check;  // the right ones only for the LR check
+  so_right.keep_spans = o.lr_check || o.keep_labels;  // the right ones only for the LR check or labels
   Segmentation seg_left, seg_right;
   if (o.threads >= 2) {
     std::exception_ptr err;
@@ -112,6 +112,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   mo.min_disparity = o.min_disparity;
   mo.max_disparity = o.max_disparity;
   mo.intensity_scale = IntensityScale(left, so);
+  mo.image_width = width;
   MatchStats mstats;
   std::vector<SegmentMatch> matches = MatchSegments(ls, rs, height, mo, o.threads, &mstats);
   const auto t2 = Clock::now();
@@ -154,7 +155,10 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
       conf[i] = static_cast<float>(0.5 / (1.0 + fill.cost[i] / 20.0));
   }
   result.confidence = PaintSegmentValues(ls, conf, width, height, 0.0f);
-  if (o.keep_labels) result.labels = PaintLabels(ls, width, height);
+  if (o.keep_labels) {
+    result.labels = PaintLabels(ls, width, height);
+    result.right_labels = PaintLabels(rs, width, height);
+  }
   const auto t5 = Clock::now();
 
   // 6. Optional census refinement around the planes.
@@ -195,6 +199,8 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   const auto t6 = Clock::now();
 
   result.planes = std::move(fill.planes);
+  result.plane_source = std::move(fill.source);
+  result.matches = std::move(matches);
   MatchTimings& tm = result.timings;
   tm.segmentation = Ms(t0, t1);
   tm.matching = Ms(t1, t2);

@@ -32,6 +32,10 @@ struct SegmentMatcherOptions {
   double max_colour_diff = 40.0; // mean |colour difference| per channel, 8-bit units, > 0
   // Units of the input per 8-bit level (1 for uint8, 257 for full-range uint16). > 0.
   double intensity_scale = 1.0;
+  // Width of the views in pixels (StereoMatcher sets it). A boundary sample
+  // on the image border (x = 0 or width - 1, in either view) is where the
+  // frame cuts the segment, not an edge of it, and is not used. 0 = unknown.
+  int image_width = 0;
   // Edge cost: per-row residuals of edge disparities from a robust line
   // d(y) along the segment, truncated at this many pixels. > 0.
   double edge_tolerance = 1.5;
@@ -65,6 +69,7 @@ struct PairEvaluation {
   double slope_y = 0;       // d(y) slope along the rows (from the edges used)
   bool left_edge_used = false, right_edge_used = false;
   int rows = 0;             // shared sampled rows
+  int image_width = 0;      // the border rule it was evaluated with
 };
 
 // Evaluates one pair (both sides' descriptors; sample rows aligned by the

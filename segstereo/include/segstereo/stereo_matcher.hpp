@@ -58,7 +58,7 @@ struct MatcherOptions {
   // Threads: the two views are segmented in parallel when >= 2, and the
   // matching splits over this many. Output is bit-identical for any value. >= 1.
   int threads = 2;
-  // Keep the left label image in the result (4 bytes per pixel).
+  // Keep the left and right label images in the result (4 bytes per pixel each).
   bool keep_labels = false;
 
   void Check() const;
@@ -91,7 +91,10 @@ struct MatchResult {
   DisparityImage disparity;  // float32, left reference, +inf invalid
   Image<float> confidence;   // [0, 1] per pixel; 0 where invalid
   LabelImage labels;         // left segment ids (empty unless keep_labels)
+  LabelImage right_labels;   // right segment ids (empty unless keep_labels)
   std::vector<Plane> planes; // per left segment after the fill
+  std::vector<SegmentMatch> matches;       // per left segment (segment space)
+  std::vector<std::int32_t> plane_source;  // per left segment: reliable segment its plane came from, -1 none
   MatchTimings timings;
   MatcherStats stats;
 };
