@@ -57,7 +57,7 @@ std::string AllowedNames(const std::vector<PixelType>& allowed) {
 ArrayImage ToView(const py::handle& obj, const char* what, const std::vector<PixelType>& allowed, bool allow_3d) {
   if (!py::isinstance<py::array>(obj))
     throw TypeMismatch(std::string(what) + ": expected a numpy array, got " +
-                       std::string(py::str(obj.get_type().attr("__name__"))));
+                       std::string(py::str(py::type::handle_of(obj).attr("__name__"))));
   py::array arr = py::reinterpret_borrow<py::array>(obj);
   if (arr.ndim() != 2 && !(allow_3d && arr.ndim() == 3))
     throw TypeMismatch(std::string(what) + ": expected a " +
