@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <string>
 
 #include <opencv2/calib3d.hpp>
@@ -22,17 +23,37 @@ std::string Field(const char* name, int value) {
   return std::string("SgbmOptions.") + name + " = " + std::to_string(value);
 }
 
-// cv::setNumThreads is process-wide: set it for the call only and restore it
-// even when OpenCV throws.
-class ScopedOpenCvThreads {
+// cv::setNumThreads is process-wide: set it to 1 while any RunSgbm call is
+// running and restore the previous value when the last one leaves (also when
+// OpenCV throws). The count makes concurrent calls (e.g. from Python threads
+// with the GIL released) restore the caller's value, not another call's 1;
+// it only guards OpenCV's global, segstereo itself keeps no state.
+class ScopedOpenCvSingleThread {
  public:
-  explicit ScopedOpenCvThreads(int n) : previous_(cv::getNumThreads()) { cv::setNumThreads(n); }
-  ~ScopedOpenCvThreads() { cv::setNumThreads(previous_); }
-  ScopedOpenCvThreads(const ScopedOpenCvThreads&) = delete;
-  ScopedOpenCvThreads& operator=(const ScopedOpenCvThreads&) = delete;
+  ScopedOpenCvSingleThread() {
+    std::lock_guard<std::mutex> lock(State().mutex);
+    if (State().users++ == 0) {
+      State().saved = cv::getNumThreads();
+      cv::setNumThreads(1);
+    }
+  }
+  ~ScopedOpenCvSingleThread() {
+    std::lock_guard<std::mutex> lock(State().mutex);
+    if (--State().users == 0) cv::setNumThreads(State().saved);
+  }
+  ScopedOpenCvSingleThread(const ScopedOpenCvSingleThread&) = delete;
+  ScopedOpenCvSingleThread& operator=(const ScopedOpenCvSingleThread&) = delete;
 
  private:
-  int previous_;
+  struct Shared {
+    std::mutex mutex;
+    int users = 0;
+    int saved = 1;
+  };
+  static Shared& State() {
+    static Shared shared;
+    return shared;
+  }
 };
 
 template <class T>
@@ -148,7 +169,7 @@ DisparityImage RunSgbm(const ImageView& left, const ImageView& right, const Sgbm
 
   cv::Mat raw;
   {
-    ScopedOpenCvThreads single_thread(1);
+    ScopedOpenCvSingleThread single_thread;
     try {
       cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(
           options.min_disparity, num_disp, options.block_size, p1, p2, options.disp12_max_diff, options.pre_filter_cap,

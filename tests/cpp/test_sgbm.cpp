@@ -4,6 +4,8 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <thread>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -173,6 +175,25 @@ TEST(Sgbm, RestoresTheOpenCvThreadCount) {
   o.ndisp = 16;
   RunSgbm(p.left.view(), p.right.view(), o);
   EXPECT_EQ(cv::getNumThreads(), 2);
+  cv::setNumThreads(before);
+}
+
+TEST(Sgbm, ConcurrentCallsAgreeAndRestoreTheThreadCount) {
+  const Pair p = ShiftedPair(64, 24, 3, 4);
+  SgbmOptions o;
+  o.ndisp = 16;
+  const DisparityImage ref = RunSgbm(p.left.view(), p.right.view(), o);
+  const int before = cv::getNumThreads();
+  cv::setNumThreads(2);
+  std::vector<int> same(4, 0);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 5; ++i) same[t] += RunSgbm(p.left.view(), p.right.view(), o) == ref;
+    });
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(cv::getNumThreads(), 2);
+  for (int t = 0; t < 4; ++t) EXPECT_EQ(same[t], 5) << t;
   cv::setNumThreads(before);
 }
 

@@ -105,3 +105,14 @@ def test_plausible_on_adirondack_q():
     assert np.isposinf(d).any() and not np.isnan(d).any()
     finite = d[np.isfinite(d)]
     assert finite.min() >= 0 and finite.max() < 80  # inside the searched 0..79
+
+
+def test_threads_give_the_same_result():
+    # The GIL is released during the call; concurrent calls must not disturb each other.
+    from concurrent.futures import ThreadPoolExecutor
+
+    left, right = shifted_pair()
+    ref = sgbm(left, right, 16)
+    with ThreadPoolExecutor(4) as pool:
+        results = list(pool.map(lambda _: sgbm(left, right, 16), range(8)))
+    assert all(np.array_equal(r, ref) for r in results)

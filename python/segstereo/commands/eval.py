@@ -57,8 +57,10 @@ def run(args: argparse.Namespace, out: Optional[TextIO] = None) -> int:
         raise ValueError(f"no scenes found under '{args.path}'")
 
     rows: List[Dict] = []
-    label_width = max(len(f"{d.parent.name}/{d.name}") for d in scene_dirs)
-    label_width = max(label_width, len("mean (dataset)"))
+    # Wide enough for every scene label and for "mean <dataset> (<count>)".
+    count_width = len(str(len(scene_dirs)))
+    label_width = max(max(len(f"{d.parent.name}/{d.name}"), len(f"mean {d.parent.name} ()") + count_width)
+                      for d in scene_dirs)
     method_width = max(len(m) for m in methods + ["method"])
     header = (f"{'scene':<{label_width}}  {'method':<{method_width}}  {'MP':>5}  {'seconds':>7}  "
               + "  ".join(f"{h:>7}" for _, h, _ in _COLUMNS))

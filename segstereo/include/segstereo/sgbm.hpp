@@ -65,9 +65,11 @@ struct SgbmOptions {
 // one factor for both images, 255 / max(max(left), max(right)), rounded, so
 // that 12-bit data in 16-bit containers keeps its full range and the two
 // images stay photometrically consistent. Channel order does not matter to
-// SGBM (per-channel costs are summed). Runs on one OpenCV thread: the previous
-// cv::getNumThreads() is restored on return and on exceptions. Output: float32
-// disparity (OpenCV's fixed point / 16), +inf where OpenCV reports no match.
+// SGBM (per-channel costs are summed). Runs on one OpenCV thread: OpenCV's
+// process-wide cv::setNumThreads(1) holds while any RunSgbm call runs, and the
+// previous cv::getNumThreads() is restored when the last concurrent call
+// returns (also on exceptions). Output: float32 disparity (OpenCV's fixed
+// point / 16), +inf where OpenCV reports no match.
 DisparityImage RunSgbm(const ImageView& left, const ImageView& right, const SgbmOptions& options = SgbmOptions());
 
 }  // namespace segstereo
