@@ -138,3 +138,14 @@ def test_eval_both_runs_each_method(tmp_path, capsys, clean_registry):
     rows = [ln.split() for ln in out.splitlines() if ln.startswith("t_Q/s")]
     assert [r[1] for r in rows] == ["segstereo", "sgbm"]
     assert float(rows[0][6]) == 100.0  # all invalid
+
+
+def test_json_has_no_nan(tmp_path, capsys, clean_registry):
+    # A scene whose gt is all unknown: metrics are NaN, written as null.
+    d = make_scene(tmp_path / "n_Q" / "s")
+    segstereo.write_pfm(d / "disp0GT.pfm", np.full((24, 64), np.inf, np.float32))
+    code, out, err = run_cli(["eval", str(d), "--json", str(tmp_path / "r.json")], capsys)
+    assert code == 0, err
+    text = (tmp_path / "r.json").read_text()
+    assert "NaN" not in text
+    assert json.loads(text)["rows"][0]["metrics"]["bad2_0"] is None

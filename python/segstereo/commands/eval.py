@@ -28,7 +28,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "eval",
         help="evaluate stereo methods on scenes (Middlebury, KITTI)",
         description="Run one or more methods on every scene under PATH (a data root, a dataset folder or one "
-                    "scene folder) and print bad1.0, bad2.0, invalid [%% of evaluated pixels] and avgerr [px] "
+                    "scene folder) and print bad1.0, bad2.0, invalid [% of evaluated pixels] and avgerr [px] "
                     "per scene, with the mean per dataset. Metrics: docs/METRICS.md.")
     p.add_argument("path", help="data root, dataset folder or scene folder")
     p.add_argument("--method", default="sgbm",
@@ -93,13 +93,24 @@ def run(args: argparse.Namespace, out: Optional[TextIO] = None) -> int:
               file=out)
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"rows": rows, "means": means}, fh, indent=2, allow_nan=True)
+            # NaN (nothing evaluated) becomes null: strict JSON has no NaN.
+            json.dump(_nan_to_none({"rows": rows, "means": means}), fh, indent=2, allow_nan=False)
     return 0
 
 
 def _row_text(label: str, method: str, mp: float, seconds: float, metrics: Optional[Dict], lw: int, mw: int) -> str:
     cells = "  ".join(_fmt(metrics[k] if metrics else None, f) for k, _, f in _COLUMNS)
     return f"{label:<{lw}}  {method:<{mw}}  {mp:5.2f}  {seconds:7.2f}  {cells}"
+
+
+def _nan_to_none(x):
+    if isinstance(x, float) and math.isnan(x):
+        return None
+    if isinstance(x, dict):
+        return {k: _nan_to_none(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_nan_to_none(v) for v in x]
+    return x
 
 
 def _means(rows: List[Dict]) -> List[Dict]:
@@ -112,7 +123,11 @@ def _means(rows: List[Dict]) -> List[Dict]:
         scored = [r for r in rs if r["metrics"] is not None]
         metrics = None
         if scored:
-            metrics = {k: sum(r["metrics"][k] for r in scored) / len(scored) for k in scored[0]["metrics"]}
+            # NaN (a scene with nothing evaluated) is left out of the mean rather than poisoning it.
+            metrics = {}
+            for k in scored[0]["metrics"]:
+                vals = [r["metrics"][k] for r in scored if not math.isnan(r["metrics"][k])]
+                metrics[k] = sum(vals) / len(vals) if vals else math.nan
         means.append(dict(dataset=dataset, method=method, scenes=len(scored),
                           megapixels=sum(r["megapixels"] for r in rs) / len(rs),
                           seconds=sum(r["seconds"] for r in rs) / len(rs), metrics=metrics))
