@@ -99,8 +99,34 @@ void BindMatch(py::module_& m) {
       .def_readwrite("min_margin", &RefinerOptions::min_margin)
       .def_readwrite("subpixel", &RefinerOptions::subpixel)
       .def("check", &RefinerOptions::Check);
+  py::class_<ScanlineOptions>(m, "ScanlineOptions", "Scanline edge matching options (scanline_matcher.hpp).")
+      .def(py::init<>())
+      .def_readwrite("edge_candidates", &ScanlineOptions::candidates)
+      .def_readwrite("colour_tolerance", &ScanlineOptions::colour_tolerance)
+      .def_readwrite("gap_cost", &ScanlineOptions::gap_cost)
+      .def_readwrite("w_smooth", &ScanlineOptions::w_smooth)
+      .def_readwrite("smooth_tolerance", &ScanlineOptions::smooth_tolerance)
+      .def_readwrite("max_skip", &ScanlineOptions::max_skip)
+      .def_readwrite("slack", &ScanlineOptions::slack)
+      .def("check", &ScanlineOptions::Check);
+  py::class_<SegmentPlaneOptions>(m, "SegmentPlaneOptions", "Per-segment planes from edge matches (segment_planes.hpp).")
+      .def(py::init<>())
+      .def_readwrite("consistency", &SegmentPlaneOptions::consistency)
+      .def_readwrite("run_slant_allowance", &SegmentPlaneOptions::slant_allowance)
+      .def_readwrite("single_weight", &SegmentPlaneOptions::single_weight)
+      .def_readwrite("min_inliers", &SegmentPlaneOptions::min_inliers)
+      .def_readwrite("min_inlier_ratio", &SegmentPlaneOptions::min_inlier_ratio)
+      .def("check", &SegmentPlaneOptions::Check);
+  py::enum_<MatcherOptions::Correspondence>(m, "Correspondence")
+      .value("scanline", MatcherOptions::Correspondence::kScanline)
+      .value("descriptor", MatcherOptions::Correspondence::kDescriptor);
   py::class_<MatcherOptions>(m, "MatcherOptions", "StereoMatcher options (stereo_matcher.hpp).")
       .def(py::init<>())
+      .def_readwrite("correspondence", &MatcherOptions::correspondence)
+      .def_readwrite("scanline", &MatcherOptions::scanline)
+      .def_readwrite("segment_planes", &MatcherOptions::segment_planes)
+      .def_readwrite("sampled_rows", &MatcherOptions::sampled_rows)
+      .def_readwrite("normalise_colours", &MatcherOptions::normalise_colours)
       .def_readwrite("min_disparity", &MatcherOptions::min_disparity)
       .def_readwrite("max_disparity", &MatcherOptions::max_disparity)
       .def_readwrite("segmenter", &MatcherOptions::segmenter)
@@ -120,6 +146,31 @@ void BindMatch(py::module_& m) {
       .def_readwrite("keep_labels", &MatcherOptions::keep_labels)
       .def("check", &MatcherOptions::Check);
 
+  m.def(
+      "refine_disparity",
+      [](const py::handle& left, const py::handle& right, const py::handle& coarse, const RefinerOptions& options) {
+        ArrayImage l = ToInputImage(left, "left");
+        ArrayImage r = ToInputImage(right, "right");
+        ArrayImage c = ToImageView(coarse, "coarse", true);
+        if (c.view.type != PixelType::kF32 || c.view.channels != 1)
+          throw TypeMismatch("coarse: expected a float32 (H, W) array");
+        DisparityImage cd = CopyToImage<float>(c.view);
+        RefinerStats st;
+        DisparityImage out;
+        {
+          py::gil_scoped_release release;
+          out = RefineDisparity(l.view, r.view, cd, options, &st);
+        }
+        py::dict stats;
+        stats["pixels"] = st.pixels;
+        stats["refined"] = st.refined;
+        stats["at_edge"] = st.at_edge;
+        stats["ambiguous"] = st.ambiguous;
+        stats["outside"] = st.outside;
+        return py::make_tuple(ToNumpy(std::move(out)), stats);
+      },
+      py::arg("left"), py::arg("right"), py::arg("coarse"), py::arg("options") = RefinerOptions{},
+      "Census refinement of a coarse disparity around its values (refiner.hpp). Returns (disparity, stats).");
   m.def(
       "_match",
       [](const py::handle& left, const py::handle& right, const MatcherOptions& options) {

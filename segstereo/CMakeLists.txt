@@ -8,6 +8,8 @@ set(SEGSTEREO_SOURCES
   src/rasterizer.cpp
   src/census.cpp
   src/refiner.cpp
+  src/scanline_matcher.cpp
+  src/segment_planes.cpp
   src/stereo_matcher.cpp
   src/line_filter.cpp
   src/segment_edges.cpp

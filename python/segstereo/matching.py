@@ -12,7 +12,7 @@ from . import _core
 
 # Sub-option structs of MatcherOptions, searched in this order for a flat
 # keyword name (names are unique across them; checked below).
-_GROUPS = ("segmenter", "matching", "plane", "graph", "refine")
+_GROUPS = ("segmenter", "scanline", "segment_planes", "matching", "plane", "graph", "refine")
 
 
 def _fields(obj: Any) -> set[str]:
@@ -56,6 +56,11 @@ def make_options(ndisp: float | None = None, min_disparity: float = 0.0, **optio
         if name not in _INDEX:
             raise TypeError(f"unknown option {name!r}; allowed: {', '.join(option_names())}")
         group = _INDEX[name]
+        if name == "correspondence" and isinstance(value, str):
+            try:
+                value = getattr(_core.Correspondence, value)
+            except AttributeError:
+                raise ValueError(f"correspondence must be 'scanline' or 'descriptor', got {value!r}") from None
         target = opts if group is None else getattr(opts, group)
         try:
             setattr(target, name, value)

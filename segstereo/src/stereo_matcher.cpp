@@ -31,6 +31,13 @@ void MatcherOptions::Check() const {
   m.min_disparity = min_disparity;
   m.max_disparity = max_disparity;
   m.Check();
+  ScanlineOptions sc = scanline;
+  sc.min_disparity = min_disparity;
+  sc.max_disparity = max_disparity;
+  sc.Check();
+  segment_planes.Check();
+  if (sampled_rows < 1)
+    throw InvalidArgument("MatcherOptions.sampled_rows must be >= 1, got " + std::to_string(sampled_rows));
   plane.Check();
   graph.Check();
   refine.Check();
@@ -84,8 +91,9 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   so.min_segment_area = std::max<std::int64_t>(so.min_segment_area,
                                                static_cast<std::int64_t>(std::ceil(o.min_segment_fraction * area)));
   SegmenterOptions so_left = so, so_right = so;
-  so_left.keep_spans = true;        // the painter needs the left spans
-  so_right.keep_spans = o.lr_check || o.keep_labels;  // the right ones only for the LR check or labels
+  so_left.keep_spans = true;  // the painter needs the left spans
+  // The right spans: for the sampled rows, the LR check or the labels.
+  so_right.keep_spans = o.correspondence == MatcherOptions::Correspondence::kScanline || o.lr_check || o.keep_labels;
   Segmentation seg_left, seg_right;
   if (o.threads >= 2) {
     std::exception_ptr err;
@@ -107,36 +115,63 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   const std::vector<Segment>& rs = seg_right.segments;
   const auto t1 = Clock::now();
 
-  // 2. Segment-space correspondence.
-  SegmentMatcherOptions mo = o.matching;
-  mo.min_disparity = o.min_disparity;
-  mo.max_disparity = o.max_disparity;
-  mo.intensity_scale = IntensityScale(left, so);
-  mo.image_width = width;
-  MatchStats mstats;
-  std::vector<SegmentMatch> matches = MatchSegments(ls, rs, height, mo, o.threads, &mstats);
-  const auto t2 = Clock::now();
-
-  // 3. Planes of the matched segments.
+  // 2-3. Correspondence and planes per left segment.
+  const double iscale = IntensityScale(left, so);
   std::vector<Plane> planes(ls.size());
   std::vector<bool> reliable(ls.size(), false);
-  for (std::size_t i = 0; i < ls.size(); ++i) {
-    const SegmentMatch& m = matches[i];
-    if (m.right < 0) continue;
-    const Segment& r = rs[static_cast<std::size_t>(m.right)];
-    Plane init;
-    init.valid = true;
-    init.b = m.eval.slope_y;
-    init.c = m.eval.disparity - m.eval.slope_y * ls[i].cy();
-    planes[i] = FitPlane(EdgeCorrespondences(ls[i], r, m.eval), o.plane, &init);
-    reliable[i] = planes[i].valid && planes[i].inliers >= o.min_plane_inliers && m.cost <= o.max_match_cost &&
-                  (m.unique || !o.require_unique) && (m.mutual || !o.require_mutual);
+  std::vector<SegmentMatch> matches;
+  MatchStats mstats;
+  Clock::time_point t2, t3;
+  if (o.correspondence == MatcherOptions::Correspondence::kScanline) {
+    const int stride = std::max(1, (height + o.sampled_rows - 1) / o.sampled_rows);
+    const int first = (height - 1 - (height - 1) / stride * stride) / 2;  // centre the sampled rows
+    const std::vector<SampledRow> lrows = ExtractSampledRows(ls, left, stride, first, iscale);
+    std::vector<SampledRow> rrows = ExtractSampledRows(rs, right, stride, first, iscale);
+    if (o.normalise_colours) MatchColourStatistics(lrows, &rrows);
+    ScanlineOptions sco = o.scanline;
+    sco.min_disparity = o.min_disparity;
+    sco.max_disparity = o.max_disparity;
+    ScanlineStats sst;
+    const auto edge_matches = MatchScanlines(lrows, rrows, sco, &sst);
+    t2 = Clock::now();
+    SegmentPlanes sp = FitSegmentPlanes(lrows, edge_matches, ls.size(), o.segment_planes, o.plane);
+    planes = std::move(sp.planes);
+    reliable = std::move(sp.reliable);
+    mstats.left_segments = static_cast<std::int64_t>(ls.size());
+    mstats.pairs_evaluated = sst.cells;
+    for (std::size_t i = 0; i < ls.size(); ++i) {
+      if (sp.points[i] > 0) ++mstats.matched;
+      if (!ls[i].small) ++mstats.matchable;
+    }
+    matches.resize(ls.size());
+    for (std::size_t i = 0; i < ls.size(); ++i) matches[i].left = static_cast<std::int32_t>(i);
+    t3 = Clock::now();
+  } else {
+    SegmentMatcherOptions mo = o.matching;
+    mo.min_disparity = o.min_disparity;
+    mo.max_disparity = o.max_disparity;
+    mo.intensity_scale = iscale;
+    mo.image_width = width;
+    matches = MatchSegments(ls, rs, height, mo, o.threads, &mstats);
+    t2 = Clock::now();
+    for (std::size_t i = 0; i < ls.size(); ++i) {
+      const SegmentMatch& m = matches[i];
+      if (m.right < 0) continue;
+      const Segment& r = rs[static_cast<std::size_t>(m.right)];
+      Plane init;
+      init.valid = true;
+      init.b = m.eval.slope_y;
+      init.c = m.eval.disparity - m.eval.slope_y * ls[i].cy();
+      planes[i] = FitPlane(EdgeCorrespondences(ls[i], r, m.eval), o.plane, &init);
+      reliable[i] = planes[i].valid && planes[i].inliers >= o.min_plane_inliers && m.cost <= o.max_match_cost &&
+                    (m.unique || !o.require_unique) && (m.mutual || !o.require_mutual);
+    }
+    t3 = Clock::now();
   }
-  const auto t3 = Clock::now();
 
   // 4. Fill from reliable neighbours over the adjacency graph.
   SegmentGraphOptions go = o.graph;
-  go.intensity_scale = mo.intensity_scale;
+  go.intensity_scale = iscale;
   SegmentGraph graph(ls, go);
   FillResult fill = FillPlanes(graph, ls, planes, reliable, go);
   const auto t4 = Clock::now();

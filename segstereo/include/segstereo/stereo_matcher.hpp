@@ -13,6 +13,8 @@
 #include "segstereo/plane_fit.hpp"
 #include "segstereo/rasterizer.hpp"
 #include "segstereo/refiner.hpp"
+#include "segstereo/scanline_matcher.hpp"
+#include "segstereo/segment_planes.hpp"
 #include "segstereo/segment_graph.hpp"
 #include "segstereo/segment_matcher.hpp"
 #include "segstereo/segmenter.hpp"
@@ -27,7 +29,26 @@ struct MatcherOptions {
   double max_disparity = std::numeric_limits<double>::infinity();
 
   SegmenterOptions segmenter;      // the same options segment both views
-  SegmentMatcherOptions matching;  // hypotheses, filters, cost weights
+
+  // Correspondence strategy:
+  //   kScanline: edges of the runs on sampled rows aligned by dynamic
+  //     programming (scanline_matcher.hpp), planes per segment from the
+  //     matched edges (segment_planes.hpp);
+  //   kDescriptor: whole segments matched by their descriptors only
+  //     (segment_matcher.hpp).
+  enum class Correspondence { kScanline, kDescriptor };
+  Correspondence correspondence = Correspondence::kScanline;
+  ScanlineOptions scanline;        // kScanline
+  SegmentPlaneOptions segment_planes;  // kScanline
+  // kScanline: rows sampled over the image height (every
+  // ceil(height / sampled_rows)-th row), so the work does not grow with the
+  // resolution. >= 1.
+  int sampled_rows = 160;
+  // kScanline: map the right view's run colours to the left's per-channel
+  // mean and spread first (MatchColourStatistics), for cameras whose
+  // exposure or white balance differ.
+  bool normalise_colours = true;
+  SegmentMatcherOptions matching;  // kDescriptor: hypotheses, filters, cost weights
   PlaneFitOptions plane;
   SegmentGraphOptions graph;
 

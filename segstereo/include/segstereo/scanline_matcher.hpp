@@ -1,0 +1,91 @@
+// Scanline edge matching on sampled rows: the correspondence stage that works
+// on the runs (1-D segments) the line-wise segmenter produces. On a fixed
+// number of sampled rows, the boundaries between runs (intensity edges, with
+// the colours on both sides) of the left row are aligned with those of the
+// right row by dynamic programming under the ordering constraint, with
+// occlusion gaps and a smoothness term. The work per row is
+// O(edges * candidates * (max_skip+1)^2) and the number of rows is fixed, so
+// it follows the scene's segment count, not the pixel count or the pixel
+// disparity range (candidates are counted in edges along the row).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "segstereo/image.hpp"
+#include "segstereo/segment.hpp"
+
+namespace segstereo {
+
+// One run of a sampled row.
+struct RowRun {
+  std::int32_t x0 = 0, x1 = 0;         // pixels [x0, x1)
+  float left = 0, right = 0;           // sub-pixel boundaries (see EdgeSample)
+  std::array<float, 3> colour{};       // mean per channel (8-bit units), channels as the view
+  std::int32_t segment = -1;           // id of the segment the run belongs to
+};
+
+struct SampledRow {
+  std::int32_t y = 0;
+  std::vector<RowRun> runs;  // sorted by x, covering the row
+};
+
+// The runs of rows y = first_row, first_row + stride, ... of a segmented view,
+// from the segments' spans (keep_spans), with colours and sub-pixel
+// boundaries measured on `image` (grey or the first 3 channels; uint16 input
+// in 8-bit units via intensity_scale).
+std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments, const ImageView& image,
+                                           int stride, int first_row, double intensity_scale);
+
+// Maps the run colours of `right` so that their per-channel mean and
+// standard deviation (weighted by run length) equal those of `left`: a gain
+// and offset between the cameras (exposure, white balance) then costs
+// nothing. Works in segment space (the rows' runs), not on pixels.
+void MatchColourStatistics(const std::vector<SampledRow>& left, std::vector<SampledRow>* right);
+
+struct ScanlineOptions {
+  // Right edges considered per left edge: the nearest ones at disparity >=
+  // min_disparity - slack, walking to larger disparities. The disparity
+  // range counted in edges. >= 1.
+  int candidates = 32;
+  // Optional pixel bounds (max = +inf: none) and their slack. Finite min.
+  double min_disparity = 0.0;
+  double max_disparity = std::numeric_limits<double>::infinity();
+  double slack = 1.0;  // >= 0
+  // Colour distance (mean per channel, 8-bit units) at which an edge side's
+  // match cost reaches 1. > 0.
+  double colour_tolerance = 24.0;
+  // Cost of an unmatched edge (occluded, or seen in one view only). >= 0.
+  double gap_cost = 0.45;
+  // Smoothness between consecutive matched edges: w_smooth * min(|delta d|,
+  // smooth_tolerance) / smooth_tolerance. >= 0 and > 0.
+  double w_smooth = 0.5;
+  double smooth_tolerance = 3.0;
+  // Unmatched edges allowed between two consecutive matches in each view
+  // before the chain restarts (a restart forgets the ordering). >= 0.
+  int max_skip = 3;
+
+  void Check() const;
+};
+
+// A matched left edge: edge e of a sampled row lies between runs e and e+1.
+struct EdgeMatch {
+  std::int32_t edge = 0;      // index of the left edge in its row
+  std::int32_t right_edge = 0;
+  float disparity = 0;        // left position - right position (sub-pixel)
+  float cost = 0;             // match cost of the pair
+};
+
+struct ScanlineStats {
+  std::int64_t rows = 0, left_edges = 0, right_edges = 0, matched = 0, cells = 0;
+};
+
+// Matches the edges of each left sampled row with those of the right row at
+// the same y (rows must correspond one to one). Result per row, sorted by edge.
+std::vector<std::vector<EdgeMatch>> MatchScanlines(const std::vector<SampledRow>& left,
+                                                   const std::vector<SampledRow>& right,
+                                                   const ScanlineOptions& options, ScanlineStats* stats = nullptr);
+
+}  // namespace segstereo

@@ -1,0 +1,309 @@
+#include "segstereo/scanline_matcher.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "segstereo/errors.hpp"
+
+namespace segstereo {
+
+void ScanlineOptions::Check() const {
+  auto fail = [](const std::string& f, const std::string& rule) {
+    throw InvalidArgument("ScanlineOptions." + f + " must be " + rule);
+  };
+  if (candidates < 1) fail("candidates", ">= 1");
+  if (!std::isfinite(min_disparity)) fail("min_disparity", "finite");
+  if (std::isnan(max_disparity) || max_disparity < min_disparity) fail("max_disparity", ">= min_disparity");
+  if (!(slack >= 0)) fail("slack", ">= 0");
+  if (!(colour_tolerance > 0)) fail("colour_tolerance", "> 0");
+  if (!(gap_cost >= 0)) fail("gap_cost", ">= 0");
+  if (!(w_smooth >= 0)) fail("w_smooth", ">= 0");
+  if (!(smooth_tolerance > 0)) fail("smooth_tolerance", "> 0");
+  if (max_skip < 0) fail("max_skip", ">= 0");
+}
+
+namespace {
+
+// Grey value of pixel x of row y in 8-bit units (the segmenter's grey rule).
+template <class T>
+double Grey(const T* row, int x, int channels) {
+  const T* p = row + static_cast<std::ptrdiff_t>(x) * channels;
+  if (channels == 1) return p[0];
+  return (static_cast<double>(p[0]) + 2.0 * p[1] + p[2]) / 4.0;
+}
+
+template <class T>
+void MeasureRow(const T* row, int width, int channels, double scale, SampledRow* sr) {
+  const int cc = channels == 1 ? 1 : 3;
+  for (RowRun& r : sr->runs) {
+    double sum[3] = {0, 0, 0};
+    for (int x = r.x0; x < r.x1; ++x)
+      for (int c = 0; c < cc; ++c) sum[c] += row[static_cast<std::ptrdiff_t>(x) * channels + c];
+    const double n = (r.x1 - r.x0) * scale;
+    for (int c = 0; c < 3; ++c) r.colour[static_cast<std::size_t>(c)] = static_cast<float>(sum[c < cc ? c : 0] / n);
+  }
+  // Sub-pixel boundaries: where the grey profile crosses half-way between the
+  // two runs' mean greys, between the last pixel of one and the first of the next.
+  auto grey_mean = [&](const RowRun& r) {
+    return cc == 1 ? r.colour[0] * scale : (r.colour[0] + 2.0 * r.colour[1] + r.colour[2]) / 4.0 * scale;
+  };
+  for (std::size_t k = 0; k < sr->runs.size(); ++k) {
+    RowRun& r = sr->runs[k];
+    if (k == 0) r.left = static_cast<float>(r.x0) - 0.5f;
+    if (k + 1 == sr->runs.size()) {
+      r.right = static_cast<float>(width) - 0.5f;
+      continue;
+    }
+    RowRun& nx = sr->runs[k + 1];
+    const int x = nx.x0;
+    const double a = Grey(row, x - 1, channels), b = Grey(row, x, channels);
+    const double mid = 0.5 * (grey_mean(r) + grey_mean(nx));
+    double t = 0.5;
+    if (a != b) t = std::clamp((mid - a) / (b - a), 0.0, 1.0);
+    r.right = nx.left = static_cast<float>(x - 1 + t);
+  }
+}
+
+}  // namespace
+
+std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments, const ImageView& image,
+                                           int stride, int first_row, double intensity_scale) {
+  CheckInputImage(image, "image");
+  if (stride < 1 || first_row < 0)
+    throw InvalidArgument("ExtractSampledRows: stride must be >= 1 and first_row >= 0");
+  if (!(intensity_scale > 0)) throw InvalidArgument("ExtractSampledRows: intensity_scale must be > 0");
+  std::vector<SampledRow> rows;
+  for (int y = first_row; y < image.height; y += stride) rows.push_back({y, {}});
+  for (const Segment& s : segments) {
+    if (s.area > 0 && s.spans.empty())
+      throw InvalidArgument("ExtractSampledRows: segment " + std::to_string(s.id) +
+                            " has no spans (segment with keep_spans)");
+    for (const Span& sp : s.spans) {
+      if (sp.y < first_row || (sp.y - first_row) % stride) continue;
+      if (sp.y >= image.height || sp.x0 < 0 || sp.x1 > image.width || sp.x0 >= sp.x1)
+        throw InvalidArgument("ExtractSampledRows: span outside the image in segment " + std::to_string(s.id));
+      RowRun r;
+      r.x0 = sp.x0;
+      r.x1 = sp.x1;
+      r.left = static_cast<float>(sp.x0) - 0.5f;
+      r.right = static_cast<float>(sp.x1) - 0.5f;
+      r.segment = s.id;
+      rows[static_cast<std::size_t>((sp.y - first_row) / stride)].runs.push_back(r);
+    }
+  }
+  for (SampledRow& sr : rows) {
+    std::sort(sr.runs.begin(), sr.runs.end(), [](const RowRun& a, const RowRun& b) { return a.x0 < b.x0; });
+    int expect = 0;
+    for (const RowRun& r : sr.runs) {
+      if (r.x0 != expect)
+        throw InvalidArgument("ExtractSampledRows: the spans of row " + std::to_string(sr.y) +
+                              " do not tile the row (gap or overlap at x = " + std::to_string(r.x0) + ")");
+      expect = r.x1;
+    }
+    if (expect != image.width)
+      throw InvalidArgument("ExtractSampledRows: the spans of row " + std::to_string(sr.y) + " end at x = " +
+                            std::to_string(expect) + ", not at the image width");
+    if (image.type == PixelType::kU8)
+      MeasureRow(image.row<std::uint8_t>(sr.y), image.width, image.channels, intensity_scale, &sr);
+    else
+      MeasureRow(image.row<std::uint16_t>(sr.y), image.width, image.channels, intensity_scale, &sr);
+  }
+  return rows;
+}
+
+namespace {
+
+struct Moments {
+  double n = 0, s[3] = {0, 0, 0}, ss[3] = {0, 0, 0};
+  void Add(const std::vector<SampledRow>& rows) {
+    for (const SampledRow& r : rows)
+      for (const RowRun& run : r.runs) {
+        const double w = run.x1 - run.x0;
+        n += w;
+        for (int c = 0; c < 3; ++c) {
+          s[c] += w * run.colour[static_cast<std::size_t>(c)];
+          ss[c] += w * run.colour[static_cast<std::size_t>(c)] * run.colour[static_cast<std::size_t>(c)];
+        }
+      }
+  }
+  double mean(int c) const { return n > 0 ? s[c] / n : 0.0; }
+  double sd(int c) const { return n > 0 ? std::sqrt(std::max(0.0, ss[c] / n - mean(c) * mean(c))) : 0.0; }
+};
+
+}  // namespace
+
+void MatchColourStatistics(const std::vector<SampledRow>& left, std::vector<SampledRow>* right) {
+  Moments ml, mr;
+  ml.Add(left);
+  mr.Add(*right);
+  if (ml.n <= 0 || mr.n <= 0) return;
+  for (int c = 0; c < 3; ++c) {
+    // Flat views (sd 0) keep their gain; only the offset moves.
+    const double gain = mr.sd(c) > 1e-6 && ml.sd(c) > 1e-6 ? ml.sd(c) / mr.sd(c) : 1.0;
+    const double offset = ml.mean(c) - gain * mr.mean(c);
+    for (SampledRow& r : *right)
+      for (RowRun& run : r.runs)
+        run.colour[static_cast<std::size_t>(c)] =
+            static_cast<float>(gain * run.colour[static_cast<std::size_t>(c)] + offset);
+  }
+}
+
+namespace {
+
+struct Edge {
+  double pos;
+  const float* cl;  // colour left of the edge
+  const float* cr;  // colour right of the edge
+};
+
+void RowEdges(const SampledRow& row, std::vector<Edge>* edges) {
+  edges->clear();
+  for (std::size_t k = 0; k + 1 < row.runs.size(); ++k)
+    edges->push_back({row.runs[k].right, row.runs[k].colour.data(), row.runs[k + 1].colour.data()});
+}
+
+double ColourDist(const float* a, const float* b, int channels) {
+  double d = 0;
+  for (int c = 0; c < channels; ++c) d += std::abs(static_cast<double>(a[c]) - b[c]);
+  return d / channels;
+}
+
+}  // namespace
+
+std::vector<std::vector<EdgeMatch>> MatchScanlines(const std::vector<SampledRow>& left,
+                                                   const std::vector<SampledRow>& right,
+                                                   const ScanlineOptions& o, ScanlineStats* stats) {
+  o.Check();
+  if (left.size() != right.size())
+    throw InvalidArgument("MatchScanlines: " + std::to_string(left.size()) + " left rows but " +
+                          std::to_string(right.size()) + " right rows");
+  const double inf = std::numeric_limits<double>::infinity();
+  const int K = o.candidates, G = o.max_skip;
+  std::vector<std::vector<EdgeMatch>> out(left.size());
+  ScanlineStats st;
+  std::vector<Edge> le, re;
+  std::vector<int> jlo, jhi;
+  std::vector<double> F;
+  std::vector<std::int32_t> prev;  // predecessor state index, -1 = chain start
+  std::vector<double> best_row;    // min over j of F(i, j)
+  std::vector<int> best_row_j;
+  for (std::size_t r = 0; r < left.size(); ++r) {
+    if (left[r].y != right[r].y)
+      throw InvalidArgument("MatchScanlines: row " + std::to_string(r) + " is y = " + std::to_string(left[r].y) +
+                            " on the left but y = " + std::to_string(right[r].y) + " on the right");
+    // Colour channels actually present (grey rows carry the grey in every slot).
+    const int channels = 3;
+    RowEdges(left[r], &le);
+    RowEdges(right[r], &re);
+    const int nl = static_cast<int>(le.size()), nr = static_cast<int>(re.size());
+    ++st.rows;
+    st.left_edges += nl;
+    st.right_edges += nr;
+    if (nl == 0 || nr == 0) continue;
+    // Candidate window of right edges per left edge: contiguous [jlo, jhi].
+    jlo.assign(static_cast<std::size_t>(nl), 0);
+    jhi.assign(static_cast<std::size_t>(nl), -1);
+    for (int i = 0; i < nl; ++i) {
+      const double hi = le[static_cast<std::size_t>(i)].pos - (o.min_disparity - o.slack);
+      const double lo = le[static_cast<std::size_t>(i)].pos - (o.max_disparity + o.slack);
+      int j1 = static_cast<int>(std::upper_bound(re.begin(), re.end(), hi,
+                                                 [](double v, const Edge& e) { return v < e.pos; }) -
+                                re.begin()) - 1;
+      int j0 = std::max(0, j1 - K + 1);
+      while (j0 <= j1 && re[static_cast<std::size_t>(j0)].pos < lo) ++j0;
+      jlo[static_cast<std::size_t>(i)] = j0;
+      jhi[static_cast<std::size_t>(i)] = j1;
+    }
+    F.assign(static_cast<std::size_t>(nl) * K, inf);
+    prev.assign(static_cast<std::size_t>(nl) * K, -1);
+    best_row.assign(static_cast<std::size_t>(nl), inf);
+    best_row_j.assign(static_cast<std::size_t>(nl), -1);
+    auto idx = [&](int i, int j) { return static_cast<std::size_t>(i) * K + static_cast<std::size_t>(j - jlo[static_cast<std::size_t>(i)]); };
+    // Restart term: the best chain ending at least G+2 edges back, plus the
+    // gaps since; or nothing matched before (i gaps).
+    double restart = inf;
+    int restart_state = -1;
+    for (int i = 0; i < nl; ++i) {
+      const Edge& a = le[static_cast<std::size_t>(i)];
+      if (i - G - 2 >= 0) {
+        const int k = i - G - 2;
+        const double cand = best_row[static_cast<std::size_t>(k)] + o.gap_cost * (G + 1);
+        restart += o.gap_cost;
+        if (cand < restart && best_row_j[static_cast<std::size_t>(k)] >= 0) {
+          restart = cand;
+          restart_state = static_cast<int>(idx(k, best_row_j[static_cast<std::size_t>(k)]));
+        }
+      }
+      const double fresh = o.gap_cost * i;
+      double start_cost = fresh;
+      int start_state = -1;
+      if (restart < fresh) {
+        start_cost = restart;
+        start_state = restart_state;
+      }
+      for (int j = jlo[static_cast<std::size_t>(i)]; j <= jhi[static_cast<std::size_t>(i)]; ++j) {
+        const Edge& b = re[static_cast<std::size_t>(j)];
+        const double dl = ColourDist(a.cl, b.cl, channels), dr = ColourDist(a.cr, b.cr, channels);
+        const double t = o.colour_tolerance;
+        const double c = 0.5 * std::min(1.0, std::min(dl, dr) / t) + 0.5 * std::min(1.0, std::max(dl, dr) / t);
+        const double d = a.pos - b.pos;
+        double best = start_cost + o.w_smooth;
+        int best_prev = start_state;
+        for (int ip = std::max(0, i - 1 - G); ip < i; ++ip) {
+          const int j0 = std::max(jlo[static_cast<std::size_t>(ip)], j - 1 - G);
+          const int j1 = std::min(jhi[static_cast<std::size_t>(ip)], j - 1);
+          for (int jp = j0; jp <= j1; ++jp) {
+            const std::size_t s = idx(ip, jp);
+            const double fp = F[s];
+            if (fp == inf) continue;
+            const double dp = le[static_cast<std::size_t>(ip)].pos - re[static_cast<std::size_t>(jp)].pos;
+            const double v = fp + o.gap_cost * ((i - ip - 1) + (j - jp - 1)) +
+                             o.w_smooth * std::min(std::abs(d - dp), o.smooth_tolerance) / o.smooth_tolerance;
+            if (v < best) {
+              best = v;
+              best_prev = static_cast<int>(s);
+            }
+          }
+        }
+        ++st.cells;
+        const std::size_t s = idx(i, j);
+        F[s] = best + c;
+        prev[s] = best_prev;
+        if (F[s] < best_row[static_cast<std::size_t>(i)]) {
+          best_row[static_cast<std::size_t>(i)] = F[s];
+          best_row_j[static_cast<std::size_t>(i)] = j;
+        }
+      }
+    }
+    // Best end: a final match followed by gaps, or nothing matched.
+    double total = o.gap_cost * nl;
+    int end_state = -1;
+    for (int i = 0; i < nl; ++i) {
+      if (best_row_j[static_cast<std::size_t>(i)] < 0) continue;
+      const double v = best_row[static_cast<std::size_t>(i)] + o.gap_cost * (nl - 1 - i);
+      if (v < total) {
+        total = v;
+        end_state = static_cast<int>(idx(i, best_row_j[static_cast<std::size_t>(i)]));
+      }
+    }
+    std::vector<EdgeMatch>& row_out = out[r];
+    for (int s = end_state; s >= 0; s = prev[static_cast<std::size_t>(s)]) {
+      const int i = s / K;
+      const int j = jlo[static_cast<std::size_t>(i)] + s % K;
+      EdgeMatch m;
+      m.edge = i;
+      m.right_edge = j;
+      m.disparity = static_cast<float>(le[static_cast<std::size_t>(i)].pos - re[static_cast<std::size_t>(j)].pos);
+      const double prev_f = prev[static_cast<std::size_t>(s)] >= 0 ? F[static_cast<std::size_t>(prev[static_cast<std::size_t>(s)])] : 0.0;
+      m.cost = static_cast<float>(F[static_cast<std::size_t>(s)] - prev_f);
+      row_out.push_back(m);
+    }
+    std::reverse(row_out.begin(), row_out.end());
+    st.matched += static_cast<std::int64_t>(row_out.size());
+  }
+  if (stats) *stats = st;
+  return out;
+}
+
+}  // namespace segstereo
