@@ -19,6 +19,7 @@ py::dict TimingsDict(const MatchTimings& t) {
   d["matching"] = t.matching;
   d["planes"] = t.planes;
   d["graph"] = t.graph;
+  d["selection"] = t.selection;
   d["painting"] = t.painting;
   d["refinement"] = t.refinement;
   d["lr_check"] = t.lr_check;
@@ -91,6 +92,14 @@ void BindMatch(py::module_& m) {
       .def_readwrite("max_fill_cost", &SegmentGraphOptions::max_fill_cost)
       .def_readwrite("background_bias", &SegmentGraphOptions::background_bias)
       .def("check", &SegmentGraphOptions::Check);
+  py::class_<PlaneSelectorOptions>(m, "PlaneSelectorOptions", "Plane selection on the segment graph (plane_selector.hpp).")
+      .def(py::init<>())
+      .def_readwrite("select_samples", &PlaneSelectorOptions::samples)
+      .def_readwrite("select_passes", &PlaneSelectorOptions::passes)
+      .def_readwrite("select_pattern", &PlaneSelectorOptions::pattern)
+      .def_readwrite("keep_ratio", &PlaneSelectorOptions::keep_ratio)
+      .def_readwrite("outside_cost", &PlaneSelectorOptions::outside_cost)
+      .def("check", &PlaneSelectorOptions::Check);
   py::class_<RefinerOptions>(m, "RefinerOptions", "Census refinement options (refiner.hpp).")
       .def(py::init<>())
       .def_readwrite("radius", &RefinerOptions::radius)
@@ -133,6 +142,7 @@ void BindMatch(py::module_& m) {
       .def_readwrite("matching", &MatcherOptions::matching)
       .def_readwrite("plane", &MatcherOptions::plane)
       .def_readwrite("graph", &MatcherOptions::graph)
+      .def_readwrite("selection", &MatcherOptions::selection)
       .def_readwrite("refine", &MatcherOptions::refine)
       .def_readwrite("refinement", &MatcherOptions::refinement)
       .def_readwrite("min_segment_fraction", &MatcherOptions::min_segment_fraction)

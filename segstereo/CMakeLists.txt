@@ -10,6 +10,7 @@ set(SEGSTEREO_SOURCES
   src/refiner.cpp
   src/scanline_matcher.cpp
   src/segment_planes.cpp
+  src/plane_selector.cpp
   src/stereo_matcher.cpp
   src/line_filter.cpp
   src/segment_edges.cpp

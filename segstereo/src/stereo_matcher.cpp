@@ -40,6 +40,7 @@ void MatcherOptions::Check() const {
     throw InvalidArgument("MatcherOptions.sampled_rows must be >= 1, got " + std::to_string(sampled_rows));
   plane.Check();
   graph.Check();
+  selection.Check();
   refine.Check();
 }
 
@@ -174,6 +175,13 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   go.intensity_scale = iscale;
   SegmentGraph graph(ls, go);
   FillResult fill = FillPlanes(graph, ls, planes, reliable, go);
+  const auto t4a = Clock::now();
+  if (o.selection.passes > 0) {
+    PlaneSelectorOptions pso = o.selection;
+    pso.min_disparity = o.min_disparity;
+    pso.max_disparity = std::isfinite(o.max_disparity) ? o.max_disparity : 1e30;
+    SelectPlanes(left, right, ls, graph, reliable, pso, &fill.planes);
+  }
   const auto t4 = Clock::now();
 
   // 5. Dense disparity and confidence.
@@ -240,7 +248,8 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   tm.segmentation = Ms(t0, t1);
   tm.matching = Ms(t1, t2);
   tm.planes = Ms(t2, t3);
-  tm.graph = Ms(t3, t4);
+  tm.graph = Ms(t3, t4a);
+  tm.selection = Ms(t4a, t4);
   tm.painting = Ms(t4, t5);
   tm.refinement = Ms(t5, t5r);
   tm.lr_check = Ms(t5r, t6);

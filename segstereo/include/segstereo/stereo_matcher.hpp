@@ -12,6 +12,7 @@
 #include "segstereo/image.hpp"
 #include "segstereo/plane_fit.hpp"
 #include "segstereo/rasterizer.hpp"
+#include "segstereo/plane_selector.hpp"
 #include "segstereo/refiner.hpp"
 #include "segstereo/scanline_matcher.hpp"
 #include "segstereo/segment_planes.hpp"
@@ -51,6 +52,9 @@ struct MatcherOptions {
   SegmentMatcherOptions matching;  // kDescriptor: hypotheses, filters, cost weights
   PlaneFitOptions plane;
   SegmentGraphOptions graph;
+  // After the fill, segments choose among their own and their neighbours'
+  // planes by census photo-consistency (plane_selector.hpp); passes = 0: off.
+  PlaneSelectorOptions selection;
 
   // Segments smaller than this fraction of the image area (or than
   // segmenter.min_segment_area, whichever is larger) are not matched but
@@ -90,6 +94,7 @@ struct MatchTimings {  // milliseconds, wall clock
   double matching = 0;      // candidate search and pair costs (segment space)
   double planes = 0;        // plane fits of matched segments
   double graph = 0;         // adjacency graph and fill
+  double selection = 0;     // plane selection on the graph
   double painting = 0;      // dense disparity and confidence
   double refinement = 0;    // census refinement (0 when off)
   double lr_check = 0;

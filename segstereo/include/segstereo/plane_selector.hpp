@@ -1,0 +1,53 @@
+// Plane selection on the segment graph: each segment picks, among its own
+// plane and the planes of its graph neighbours, the one under which its
+// pixels (a fixed number of samples per segment) look most alike in the two
+// views (census Hamming distance). Run as forward and backward passes, good
+// planes propagate along the graph (PatchMatch-like, in segment space). The
+// work is O(segments * neighbours * samples), independent of the disparity
+// range.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "segstereo/image.hpp"
+#include "segstereo/plane_fit.hpp"
+#include "segstereo/segment.hpp"
+#include "segstereo/segment_graph.hpp"
+
+namespace segstereo {
+
+struct PlaneSelectorOptions {
+  // Pixels sampled per segment (evenly through its spans); all of a smaller
+  // segment's pixels are used. >= 1.
+  int samples = 32;
+  // Forward + backward sweeps over the segments. >= 0 (0 = off).
+  int passes = 2;
+  // Census pattern of the photo-consistency cost (census.hpp names, at most 32 comparisons).
+  std::string pattern = "dense5x5";
+  // A reliable segment keeps its own plane unless a candidate's cost is
+  // below keep_ratio times its own. (0, 1].
+  double keep_ratio = 0.8;
+  // Samples whose correspondence falls outside the right view cost this
+  // fraction of the comparisons. [0, 1].
+  double outside_cost = 0.5;
+  // Planes are evaluated clamped to this range.
+  double min_disparity = 0.0;
+  double max_disparity = 1e30;
+
+  void Check() const;
+};
+
+struct PlaneSelectorStats {
+  std::int64_t evaluations = 0;  // (segment, candidate) costs computed
+  std::int64_t changed = 0;      // segments whose plane changed
+};
+
+// Updates `planes` in place (planes[i] for segment i; invalid planes are
+// candidates for nobody and may receive one). `reliable` marks segments whose
+// plane came from their own match.
+void SelectPlanes(const ImageView& left, const ImageView& right, const std::vector<Segment>& segments,
+                  const SegmentGraph& graph, const std::vector<bool>& reliable, const PlaneSelectorOptions& options,
+                  std::vector<Plane>* planes, PlaneSelectorStats* stats = nullptr);
+
+}  // namespace segstereo

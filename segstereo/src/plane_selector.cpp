@@ -1,0 +1,140 @@
+#include "segstereo/plane_selector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "segstereo/census.hpp"
+#include "segstereo/errors.hpp"
+
+namespace segstereo {
+
+void PlaneSelectorOptions::Check() const {
+  if (samples < 1) throw InvalidArgument("PlaneSelectorOptions.samples must be >= 1");
+  if (passes < 0) throw InvalidArgument("PlaneSelectorOptions.passes must be >= 0");
+  if (!(keep_ratio > 0 && keep_ratio <= 1)) throw InvalidArgument("PlaneSelectorOptions.keep_ratio must be in (0, 1]");
+  if (!(outside_cost >= 0 && outside_cost <= 1))
+    throw InvalidArgument("PlaneSelectorOptions.outside_cost must be in [0, 1]");
+  if (!(max_disparity >= min_disparity)) throw InvalidArgument("PlaneSelectorOptions: max_disparity < min_disparity");
+  const CensusPattern p = NamedCensus(pattern);
+  if (p.pairs.size() > 32)
+    throw InvalidArgument("PlaneSelectorOptions.pattern must have at most 32 comparisons ('" + pattern + "' has " +
+                          std::to_string(p.pairs.size()) + ")");
+}
+
+namespace {
+
+// Whole-view census (32-bit words).
+std::vector<std::uint32_t> CensusImage(const ImageView& view, const CensusPattern& pattern) {
+  const Image<std::uint16_t> grey = ToGrey16(view);
+  const int w = view.width, h = view.height, ry = pattern.radius_y();
+  std::vector<std::uint32_t> out(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  std::vector<std::uint64_t> row(static_cast<std::size_t>(w));
+  std::vector<std::uint16_t> scratch;
+  std::vector<const std::uint16_t*> rows(static_cast<std::size_t>(2 * ry + 1));
+  for (int y = 0; y < h; ++y) {
+    for (int dy = -ry; dy <= ry; ++dy) rows[static_cast<std::size_t>(dy + ry)] = grey.row(std::clamp(y + dy, 0, h - 1));
+    CensusRow(rows.data(), w, pattern, row.data(), &scratch);
+    std::uint32_t* o = out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+    for (int x = 0; x < w; ++x) o[x] = static_cast<std::uint32_t>(row[static_cast<std::size_t>(x)]);
+  }
+  return out;
+}
+
+struct Sample {
+  std::int32_t x, y;
+};
+
+}  // namespace
+
+void SelectPlanes(const ImageView& left, const ImageView& right, const std::vector<Segment>& segments,
+                  const SegmentGraph& graph, const std::vector<bool>& reliable, const PlaneSelectorOptions& o,
+                  std::vector<Plane>* planes, PlaneSelectorStats* stats) {
+  o.Check();
+  CheckInputImage(left, "left");
+  CheckInputImage(right, "right");
+  CheckSameShape(left, right, "left", "right");
+  const std::size_t n = segments.size();
+  if (planes->size() != n || reliable.size() != n || static_cast<std::size_t>(graph.vertex_count()) != n)
+    throw InvalidArgument("SelectPlanes: planes, reliable and graph must have one entry per segment");
+  PlaneSelectorStats st;
+  if (o.passes == 0 || n == 0) {
+    if (stats) *stats = st;
+    return;
+  }
+  const CensusPattern pattern = NamedCensus(o.pattern);
+  const int bits = static_cast<int>(pattern.pairs.size());
+  const std::vector<std::uint32_t> cl = CensusImage(left, pattern), cr = CensusImage(right, pattern);
+  const int w = left.width;
+
+  // Samples per segment, evenly through its spans.
+  std::vector<std::size_t> first(n + 1, 0);
+  std::vector<Sample> samples;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Segment& s = segments[i];
+    if (s.area > 0 && s.spans.empty())
+      throw InvalidArgument("SelectPlanes: segment " + std::to_string(s.id) + " has no spans");
+    const std::int64_t m = std::min<std::int64_t>(o.samples, s.area);
+    std::int64_t next = 0, k = 0, seen = 0;
+    for (const Span& sp : s.spans) {
+      for (int x = sp.x0; x < sp.x1; ++x, ++seen) {
+        // Sample k sits at pixel index floor((k + 0.5) * area / m).
+        if (k < m && seen == next) {
+          samples.push_back({x, sp.y});
+          ++k;
+          next = ((2 * k + 1) * s.area) / (2 * m);
+        }
+      }
+    }
+    first[i + 1] = samples.size();
+  }
+  const double outside = o.outside_cost * bits;
+  auto cost = [&](std::size_t i, const Plane& p) {
+    double c = 0;
+    for (std::size_t k = first[i]; k < first[i + 1]; ++k) {
+      const Sample& s = samples[k];
+      const double d = std::clamp(p(s.x, s.y), o.min_disparity, o.max_disparity);
+      const long xr = std::lround(s.x - d);
+      if (xr < 0 || xr >= w) {
+        c += outside;
+        continue;
+      }
+      const std::size_t row = static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
+      c += __builtin_popcount(cl[row + static_cast<std::size_t>(s.x)] ^ cr[row + static_cast<std::size_t>(xr)]);
+    }
+    ++st.evaluations;
+    return c / static_cast<double>(std::max<std::size_t>(1, first[i + 1] - first[i]));
+  };
+
+  std::vector<Plane>& pl = *planes;
+  std::vector<double> own(n, 0);
+  for (std::size_t i = 0; i < n; ++i) own[i] = pl[i].valid ? cost(i, pl[i]) : 1e30;
+  std::vector<bool> changed(n, false);
+  for (int pass = 0; pass < o.passes; ++pass) {
+    for (std::size_t step = 0; step < n; ++step) {
+      const std::size_t i = pass % 2 == 0 ? step : n - 1 - step;
+      // A reliable segment's own plane has the benefit of the doubt.
+      double limit = own[i] * (reliable[i] && pl[i].valid ? o.keep_ratio : 1.0);
+      int best_nb = -1;
+      for (std::int32_t nb : graph.Neighbours(static_cast<std::int32_t>(i))) {
+        const Plane& q = pl[static_cast<std::size_t>(nb)];
+        if (!q.valid) continue;
+        if (pl[i].valid && q.a == pl[i].a && q.b == pl[i].b && q.c == pl[i].c) continue;
+        const double c = cost(i, q);
+        if (c < limit) {
+          limit = c;
+          best_nb = nb;
+        }
+      }
+      if (best_nb >= 0) {
+        pl[i] = pl[static_cast<std::size_t>(best_nb)];
+        own[i] = limit;
+        changed[i] = true;
+      }
+    }
+  }
+  for (bool c : changed) st.changed += c;
+  if (stats) *stats = st;
+}
+
+}  // namespace segstereo
