@@ -99,6 +99,9 @@ void BindMatch(py::module_& m) {
       .def_readwrite("select_pattern", &PlaneSelectorOptions::pattern)
       .def_readwrite("keep_ratio", &PlaneSelectorOptions::keep_ratio)
       .def_readwrite("outside_cost", &PlaneSelectorOptions::outside_cost)
+      .def_readwrite("refine_area", &PlaneSelectorOptions::refine_area)
+      .def_readwrite("refine_step", &PlaneSelectorOptions::refine_step)
+      .def_readwrite("refine_min_step", &PlaneSelectorOptions::refine_min_step)
       .def("check", &PlaneSelectorOptions::Check);
   py::class_<RefinerOptions>(m, "RefinerOptions", "Census refinement options (refiner.hpp).")
       .def(py::init<>())
@@ -116,6 +119,8 @@ void BindMatch(py::module_& m) {
       .def_readwrite("w_smooth", &ScanlineOptions::w_smooth)
       .def_readwrite("smooth_tolerance", &ScanlineOptions::smooth_tolerance)
       .def_readwrite("max_skip", &ScanlineOptions::max_skip)
+      .def_readwrite("w_census", &ScanlineOptions::w_census)
+      .def_readwrite("census_saturation", &ScanlineOptions::census_saturation)
       .def_readwrite("slack", &ScanlineOptions::slack)
       .def("check", &ScanlineOptions::Check);
   py::class_<SegmentPlaneOptions>(m, "SegmentPlaneOptions", "Per-segment planes from edge matches (segment_planes.hpp).")
@@ -136,6 +141,7 @@ void BindMatch(py::module_& m) {
       .def_readwrite("segment_planes", &MatcherOptions::segment_planes)
       .def_readwrite("sampled_rows", &MatcherOptions::sampled_rows)
       .def_readwrite("normalise_colours", &MatcherOptions::normalise_colours)
+      .def_readwrite("merge_small_runs", &MatcherOptions::merge_small_runs)
       .def_readwrite("min_disparity", &MatcherOptions::min_disparity)
       .def_readwrite("max_disparity", &MatcherOptions::max_disparity)
       .def_readwrite("segmenter", &MatcherOptions::segmenter)
@@ -154,6 +160,7 @@ void BindMatch(py::module_& m) {
       .def_readwrite("lr_tolerance", &MatcherOptions::lr_tolerance)
       .def_readwrite("threads", &MatcherOptions::threads)
       .def_readwrite("keep_labels", &MatcherOptions::keep_labels)
+      .def_readwrite("keep_confidence", &MatcherOptions::keep_confidence)
       .def("check", &MatcherOptions::Check);
 
   m.def(
@@ -196,7 +203,7 @@ void BindMatch(py::module_& m) {
         out["timings"] = TimingsDict(res.timings);
         out["stats"] = StatsDict(res.stats);
         out["disparity"] = ToNumpy(std::move(res.disparity));
-        out["confidence"] = ToNumpy(std::move(res.confidence));
+        out["confidence"] = res.confidence.empty() ? py::object(py::none()) : py::object(ToNumpy(std::move(res.confidence)));
         {
           const std::size_t n = res.matches.size();
           py::array_t<std::int32_t> right(n), source(n);

@@ -77,7 +77,8 @@ class MatchResult:
     """Result of segstereo.match.
 
     disparity: float32 (H, W), left reference, +inf invalid.
-    confidence: float32 (H, W) in [0, 1], 0 where invalid.
+    confidence: float32 (H, W) in [0, 1], 0 where invalid; None unless
+      keep_confidence=True.
     valid: bool (H, W), finite disparity.
     labels, right_labels: int32 (H, W) segment ids of each view, or None
       unless keep_labels=True.
@@ -91,7 +92,7 @@ class MatchResult:
     """
 
     disparity: np.ndarray
-    confidence: np.ndarray
+    confidence: np.ndarray | None
     labels: np.ndarray | None
     right_labels: np.ndarray | None = None
     timings: dict[str, float] = field(default_factory=dict)

@@ -16,6 +16,9 @@ void PlaneSelectorOptions::Check() const {
   if (!(outside_cost >= 0 && outside_cost <= 1))
     throw InvalidArgument("PlaneSelectorOptions.outside_cost must be in [0, 1]");
   if (!(max_disparity >= min_disparity)) throw InvalidArgument("PlaneSelectorOptions: max_disparity < min_disparity");
+  if (!(refine_step > 0)) throw InvalidArgument("PlaneSelectorOptions.refine_step must be > 0");
+  if (!(refine_min_step > 0 && refine_min_step <= refine_step))
+    throw InvalidArgument("PlaneSelectorOptions.refine_min_step must be in (0, refine_step]");
   const CensusPattern p = NamedCensus(pattern);
   if (p.pairs.size() > 32)
     throw InvalidArgument("PlaneSelectorOptions.pattern must have at most 32 comparisons ('" + pattern + "' has " +
@@ -94,13 +97,19 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
     for (std::size_t k = first[i]; k < first[i + 1]; ++k) {
       const Sample& s = samples[k];
       const double d = std::clamp(p(s.x, s.y), o.min_disparity, o.max_disparity);
-      const long xr = std::lround(s.x - d);
-      if (xr < 0 || xr >= w) {
+      // Linear interpolation between the two integer disparities around d.
+      const double fl = std::floor(d);
+      const double f = d - fl;
+      const long x0 = s.x - static_cast<long>(fl);  // right pixel at disparity floor(d)
+      const long x1 = x0 - 1;                        // ... at floor(d) + 1
+      if (x1 < 0 || x0 >= w) {
         c += outside;
         continue;
       }
       const std::size_t row = static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
-      c += __builtin_popcount(cl[row + static_cast<std::size_t>(s.x)] ^ cr[row + static_cast<std::size_t>(xr)]);
+      const std::uint32_t a = cl[row + static_cast<std::size_t>(s.x)];
+      c += (1.0 - f) * __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(x0)]) +
+           f * __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(x1)]);
     }
     ++st.evaluations;
     return c / static_cast<double>(std::max<std::size_t>(1, first[i + 1] - first[i]));
@@ -116,20 +125,56 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
       // A reliable segment's own plane has the benefit of the doubt.
       double limit = own[i] * (reliable[i] && pl[i].valid ? o.keep_ratio : 1.0);
       int best_nb = -1;
-      for (std::int32_t nb : graph.Neighbours(static_cast<std::int32_t>(i))) {
+      graph.ForEachNeighbour(static_cast<std::int32_t>(i), [&](std::int32_t nb, double) {
         const Plane& q = pl[static_cast<std::size_t>(nb)];
-        if (!q.valid) continue;
-        if (pl[i].valid && q.a == pl[i].a && q.b == pl[i].b && q.c == pl[i].c) continue;
+        if (!q.valid) return;
+        if (pl[i].valid && q.a == pl[i].a && q.b == pl[i].b && q.c == pl[i].c) return;
         const double c = cost(i, q);
         if (c < limit) {
           limit = c;
           best_nb = nb;
         }
-      }
+      });
       if (best_nb >= 0) {
         pl[i] = pl[static_cast<std::size_t>(best_nb)];
         own[i] = limit;
         changed[i] = true;
+      }
+      // Local search around the (new) plane, coarse to fine.
+      if (o.refine_area >= 0 && segments[i].area >= o.refine_area && pl[i].valid) {
+        const Segment& sg = segments[i];
+        const double ex = std::max(1, sg.width()), ey = std::max(1, sg.height());
+        for (double step = o.refine_step; step >= o.refine_min_step * 0.999; step *= 0.5) {
+          bool improved = true;
+          while (improved) {
+            improved = false;
+            for (int k = 0; k < 6; ++k) {
+              Plane q = pl[i];
+              const double sgn = k % 2 ? -1.0 : 1.0;
+              if (k < 2) {
+                q.c += sgn * step;
+              } else if (k < 4) {
+                // Slope in x by `step` across the width, pivoting at the centroid.
+                const double da = sgn * step / ex;
+                q.a += da;
+                q.c -= da * sg.cx();
+                q.fronto = false;
+              } else {
+                const double db = sgn * step / ey;
+                q.b += db;
+                q.c -= db * sg.cy();
+                q.fronto = false;
+              }
+              const double c = cost(i, q);
+              if (c < own[i] - 1e-9) {
+                pl[i] = q;
+                own[i] = c;
+                changed[i] = true;
+                improved = true;
+              }
+            }
+          }
+        }
       }
     }
   }

@@ -21,6 +21,8 @@ void ScanlineOptions::Check() const {
   if (!(w_smooth >= 0)) fail("w_smooth", ">= 0");
   if (!(smooth_tolerance > 0)) fail("smooth_tolerance", "> 0");
   if (max_skip < 0) fail("max_skip", ">= 0");
+  if (!(w_census >= 0 && w_census <= 1)) fail("w_census", "in [0, 1]");
+  if (!(census_saturation > 0 && census_saturation <= 1)) fail("census_saturation", "in (0, 1]");
 }
 
 namespace {
@@ -33,8 +35,29 @@ double Grey(const T* row, int x, int channels) {
   return (static_cast<double>(p[0]) + 2.0 * p[1] + p[2]) / 4.0;
 }
 
+// Dense 5x5 census of pixel (x, y) on grey, borders replicated.
 template <class T>
-void MeasureRow(const T* row, int width, int channels, double scale, SampledRow* sr) {
+std::uint32_t Census5x5(const ImageView& v, int x, int y) {
+  const int c = v.channels;
+  auto g = [&](int xx, int yy) {
+    xx = std::clamp(xx, 0, v.width - 1);
+    yy = std::clamp(yy, 0, v.height - 1);
+    return Grey(v.row<T>(yy), xx, c);
+  };
+  const double centre = g(x, y);
+  std::uint32_t bits = 0;
+  int k = 0;
+  for (int dy = -2; dy <= 2; ++dy)
+    for (int dx = -2; dx <= 2; ++dx) {
+      if (!dx && !dy) continue;
+      if (g(x + dx, y + dy) < centre) bits |= 1u << k;
+      ++k;
+    }
+  return bits;
+}
+
+template <class T>
+void MeasureRow(const ImageView& view, const T* row, int width, int channels, double scale, SampledRow* sr) {
   const int cc = channels == 1 ? 1 : 3;
   for (RowRun& r : sr->runs) {
     double sum[3] = {0, 0, 0};
@@ -57,6 +80,7 @@ void MeasureRow(const T* row, int width, int channels, double scale, SampledRow*
     }
     RowRun& nx = sr->runs[k + 1];
     const int x = nx.x0;
+    r.edge_census = std::uint64_t{Census5x5<T>(view, x - 1, sr->y)} | (std::uint64_t{Census5x5<T>(view, x, sr->y)} << 24);
     const double a = Grey(row, x - 1, channels), b = Grey(row, x, channels);
     const double mid = 0.5 * (grey_mean(r) + grey_mean(nx));
     double t = 0.5;
@@ -68,7 +92,7 @@ void MeasureRow(const T* row, int width, int channels, double scale, SampledRow*
 }  // namespace
 
 std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments, const ImageView& image,
-                                           int stride, int first_row, double intensity_scale) {
+                                           int stride, int first_row, double intensity_scale, bool merge_small) {
   CheckInputImage(image, "image");
   if (stride < 1 || first_row < 0)
     throw InvalidArgument("ExtractSampledRows: stride must be >= 1 and first_row >= 0");
@@ -88,7 +112,7 @@ std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments,
       r.x1 = sp.x1;
       r.left = static_cast<float>(sp.x0) - 0.5f;
       r.right = static_cast<float>(sp.x1) - 0.5f;
-      r.segment = s.id;
+      r.segment = merge_small && s.small ? -1 : s.id;
       rows[static_cast<std::size_t>((sp.y - first_row) / stride)].runs.push_back(r);
     }
   }
@@ -104,10 +128,22 @@ std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments,
     if (expect != image.width)
       throw InvalidArgument("ExtractSampledRows: the spans of row " + std::to_string(sr.y) + " end at x = " +
                             std::to_string(expect) + ", not at the image width");
+    if (merge_small) {
+      std::size_t w = 0;
+      for (std::size_t k = 0; k < sr.runs.size(); ++k) {
+        if (w > 0 && sr.runs[k].segment < 0 && sr.runs[w - 1].segment < 0) {
+          sr.runs[w - 1].x1 = sr.runs[k].x1;
+          sr.runs[w - 1].right = sr.runs[k].right;
+        } else {
+          sr.runs[w++] = sr.runs[k];
+        }
+      }
+      sr.runs.resize(w);
+    }
     if (image.type == PixelType::kU8)
-      MeasureRow(image.row<std::uint8_t>(sr.y), image.width, image.channels, intensity_scale, &sr);
+      MeasureRow(image, image.row<std::uint8_t>(sr.y), image.width, image.channels, intensity_scale, &sr);
     else
-      MeasureRow(image.row<std::uint16_t>(sr.y), image.width, image.channels, intensity_scale, &sr);
+      MeasureRow(image, image.row<std::uint16_t>(sr.y), image.width, image.channels, intensity_scale, &sr);
   }
   return rows;
 }
@@ -155,12 +191,14 @@ struct Edge {
   double pos;
   const float* cl;  // colour left of the edge
   const float* cr;  // colour right of the edge
+  std::uint64_t census;
 };
 
 void RowEdges(const SampledRow& row, std::vector<Edge>* edges) {
   edges->clear();
   for (std::size_t k = 0; k + 1 < row.runs.size(); ++k)
-    edges->push_back({row.runs[k].right, row.runs[k].colour.data(), row.runs[k + 1].colour.data()});
+    edges->push_back({row.runs[k].right, row.runs[k].colour.data(), row.runs[k + 1].colour.data(),
+                      row.runs[k].edge_census});
 }
 
 double ColourDist(const float* a, const float* b, int channels) {
@@ -246,7 +284,10 @@ std::vector<std::vector<EdgeMatch>> MatchScanlines(const std::vector<SampledRow>
         const Edge& b = re[static_cast<std::size_t>(j)];
         const double dl = ColourDist(a.cl, b.cl, channels), dr = ColourDist(a.cr, b.cr, channels);
         const double t = o.colour_tolerance;
-        const double c = 0.5 * std::min(1.0, std::min(dl, dr) / t) + 0.5 * std::min(1.0, std::max(dl, dr) / t);
+        const double colour = 0.5 * std::min(1.0, std::min(dl, dr) / t) + 0.5 * std::min(1.0, std::max(dl, dr) / t);
+        const double census =
+            std::min(1.0, __builtin_popcountll(a.census ^ b.census) / (48.0 * o.census_saturation));
+        const double c = (1.0 - o.w_census) * colour + o.w_census * census;
         const double d = a.pos - b.pos;
         double best = start_cost + o.w_smooth;
         int best_prev = start_state;

@@ -59,29 +59,54 @@ void CheckFillInputs(const std::vector<Segment>& segments, const std::vector<Pla
 
 }  // namespace
 
-SegmentGraph::SegmentGraph(const std::vector<Segment>& segments, const SegmentGraphOptions& options)
-    : graph_(segments.size()) {
+namespace {
+
+SegmentGraph::Graph BuildGraph(const std::vector<Segment>& segments, const SegmentGraphOptions& options) {
   options.Check();
   CheckSegments(segments);
+  // Both directions of every adjacency, sorted by (source, target), duplicates dropped.
+  struct Arc {
+    std::size_t u, v;
+    double w;
+  };
+  std::vector<Arc> arcs;
   for (const Segment& s : segments)
-    for (std::int32_t nb : s.earlier_neighbours)
-      boost::add_edge(static_cast<std::size_t>(s.id), static_cast<std::size_t>(nb),
-                      EdgeWeight(s, segments[static_cast<std::size_t>(nb)], options), graph_);
+    for (std::int32_t nb : s.earlier_neighbours) {
+      const double w = EdgeWeight(s, segments[static_cast<std::size_t>(nb)], options);
+      arcs.push_back({static_cast<std::size_t>(s.id), static_cast<std::size_t>(nb), w});
+      arcs.push_back({static_cast<std::size_t>(nb), static_cast<std::size_t>(s.id), w});
+    }
+  std::sort(arcs.begin(), arcs.end(), [](const Arc& a, const Arc& b) { return a.u != b.u ? a.u < b.u : a.v < b.v; });
+  arcs.erase(std::unique(arcs.begin(), arcs.end(), [](const Arc& a, const Arc& b) { return a.u == b.u && a.v == b.v; }),
+             arcs.end());
+  std::vector<std::pair<std::size_t, std::size_t>> ends;
+  std::vector<SegmentGraph::EdgeProperties> props;
+  ends.reserve(arcs.size());
+  props.reserve(arcs.size());
+  for (const Arc& a : arcs) {
+    ends.emplace_back(a.u, a.v);
+    props.push_back({a.w});
+  }
+  return SegmentGraph::Graph(boost::edges_are_sorted, ends.begin(), ends.end(), props.begin(), segments.size());
 }
+
+}  // namespace
+
+SegmentGraph::SegmentGraph(const std::vector<Segment>& segments, const SegmentGraphOptions& options)
+    : graph_(BuildGraph(segments, options)) {}
 
 std::vector<std::int32_t> SegmentGraph::Neighbours(std::int32_t v) const {
   std::vector<std::int32_t> out;
-  auto [it, end] = boost::adjacent_vertices(static_cast<std::size_t>(v), graph_);
-  for (; it != end; ++it) out.push_back(static_cast<std::int32_t>(*it));
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+  ForEachNeighbour(v, [&](std::int32_t u, double) { out.push_back(u); });
   return out;
 }
 
 double SegmentGraph::Weight(std::int32_t u, std::int32_t v) const {
-  auto [e, found] = boost::edge(static_cast<std::size_t>(u), static_cast<std::size_t>(v), graph_);
-  if (!found) return std::numeric_limits<double>::infinity();
-  return boost::get(boost::edge_weight, graph_, e);
+  double w = std::numeric_limits<double>::infinity();
+  ForEachNeighbour(u, [&](std::int32_t t, double wt) {
+    if (t == v) w = wt;
+  });
+  return w;
 }
 
 // Dijkstra with (key, source id) labels so that equal-key ties resolve to the
@@ -114,8 +139,6 @@ FillResult FillPlanes(const SegmentGraph& graph, const std::vector<Segment>& seg
       out.source[i] = static_cast<std::int32_t>(i);
       queue.emplace(key[i], static_cast<std::int32_t>(i), static_cast<std::int32_t>(i));
     }
-  const auto& g = graph.graph();
-  const auto weight = boost::get(boost::edge_weight, g);
   std::vector<bool> done(n, false);
   while (!queue.empty()) {
     auto [k, src, v] = queue.top();
@@ -123,18 +146,17 @@ FillResult FillPlanes(const SegmentGraph& graph, const std::vector<Segment>& seg
     const std::size_t vi = static_cast<std::size_t>(v);
     if (done[vi] || k != key[vi] || src != out.source[vi]) continue;
     done[vi] = true;
-    auto [e, end] = boost::out_edges(vi, g);
-    for (; e != end; ++e) {
-      const std::size_t ui = boost::target(*e, g);
-      if (done[ui] || fixed[ui]) continue;
-      const double nk = k + weight[*e];
+    graph.ForEachNeighbour(v, [&, k = k, src = src](std::int32_t u, double w) {
+      const std::size_t ui = static_cast<std::size_t>(u);
+      if (done[ui] || fixed[ui]) return;
+      const double nk = k + w;
       if (nk < key[ui] || (nk == key[ui] && src < out.source[ui])) {
         key[ui] = nk;
-        out.cost[ui] = out.cost[vi] + weight[*e];
+        out.cost[ui] = out.cost[vi] + w;
         out.source[ui] = src;
-        queue.emplace(nk, src, static_cast<std::int32_t>(ui));
+        queue.emplace(nk, src, u);
       }
-    }
+    });
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (out.source[i] < 0) continue;

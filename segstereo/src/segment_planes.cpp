@@ -39,7 +39,8 @@ SegmentPlanes FitSegmentPlanes(const std::vector<SampledRow>& left_rows,
     }
     for (std::size_t k = 0; k < n; ++k) {
       const RowRun& run = row.runs[k];
-      if (run.segment < 0 || static_cast<std::size_t>(run.segment) >= segment_count)
+      if (run.segment < 0) continue;  // a merged block of small segments
+      if (static_cast<std::size_t>(run.segment) >= segment_count)
         throw InvalidArgument("FitSegmentPlanes: run with segment id " + std::to_string(run.segment) +
                               " outside 0.." + std::to_string(segment_count - 1));
       const float da = k > 0 ? ed[k - 1] : nan;      // left boundary

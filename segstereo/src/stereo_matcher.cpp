@@ -126,8 +126,8 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   if (o.correspondence == MatcherOptions::Correspondence::kScanline) {
     const int stride = std::max(1, (height + o.sampled_rows - 1) / o.sampled_rows);
     const int first = (height - 1 - (height - 1) / stride * stride) / 2;  // centre the sampled rows
-    const std::vector<SampledRow> lrows = ExtractSampledRows(ls, left, stride, first, iscale);
-    std::vector<SampledRow> rrows = ExtractSampledRows(rs, right, stride, first, iscale);
+    const std::vector<SampledRow> lrows = ExtractSampledRows(ls, left, stride, first, iscale, o.merge_small_runs);
+    std::vector<SampledRow> rrows = ExtractSampledRows(rs, right, stride, first, iscale, o.merge_small_runs);
     if (o.normalise_colours) MatchColourStatistics(lrows, &rrows);
     ScanlineOptions sco = o.scanline;
     sco.min_disparity = o.min_disparity;
@@ -189,15 +189,15 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   ro.min_disparity = o.min_disparity;
   ro.max_disparity = o.max_disparity;
   result.disparity = PaintDisparity(ls, fill.planes, width, height, ro);
-  std::vector<float> conf(ls.size(), 0.0f);
-  for (std::size_t i = 0; i < ls.size(); ++i) {
-    if (!fill.planes[i].valid) continue;
-    if (reliable[i])
-      conf[i] = static_cast<float>(std::clamp(1.0 - 0.5 * matches[i].cost / o.max_match_cost, 0.5, 1.0));
-    else
-      conf[i] = static_cast<float>(0.5 / (1.0 + fill.cost[i] / 20.0));
+  if (o.keep_confidence) {
+    std::vector<float> conf(ls.size(), 0.0f);
+    for (std::size_t i = 0; i < ls.size(); ++i) {
+      if (!fill.planes[i].valid) continue;
+      // Own plane: high; filled: decays with the path cost to its source.
+      conf[i] = reliable[i] ? 1.0f : static_cast<float>(0.5 / (1.0 + fill.cost[i] / 20.0));
+    }
+    result.confidence = PaintSegmentValues(ls, conf, width, height, 0.0f);
   }
-  result.confidence = PaintSegmentValues(ls, conf, width, height, 0.0f);
   if (o.keep_labels) {
     result.labels = PaintLabels(ls, width, height);
     result.right_labels = PaintLabels(rs, width, height);
@@ -226,7 +226,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     DisparityImage rmap = PaintDisparity(rs, right_planes, width, height, rro);
     for (int y = 0; y < height; ++y) {
       float* d = result.disparity.row(y);
-      float* c = result.confidence.row(y);
+      float* c = result.confidence.empty() ? nullptr : result.confidence.row(y);
       const float* rr = rmap.row(y);
       for (int x = 0; x < width; ++x) {
         if (!std::isfinite(d[x])) continue;
@@ -234,7 +234,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
         if (xr < 0 || xr >= width) continue;  // outside the right view: nothing to check against
         if (std::isfinite(rr[xr]) && std::abs(rr[xr] - d[x]) > o.lr_tolerance) {
           d[x] = std::numeric_limits<float>::infinity();
-          c[x] = 0.0f;
+          if (c) c[x] = 0.0f;
         }
       }
     }

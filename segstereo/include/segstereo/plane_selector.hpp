@@ -31,6 +31,15 @@ struct PlaneSelectorOptions {
   // Samples whose correspondence falls outside the right view cost this
   // fraction of the comparisons. [0, 1].
   double outside_cost = 0.5;
+  // Local plane search: segments with at least this many pixels also try
+  // perturbations of their current plane (offset by +-step, +-step/2, ...,
+  // down to min_step pixels of disparity, and slopes changed by the same
+  // step across the segment's extent), keeping what lowers the cost. The
+  // cost interpolates between integer disparities, so this reaches sub-pixel
+  // precision. refine_area = 0: every segment; < 0: none.
+  std::int64_t refine_area = 64;
+  double refine_step = 2.0;     // > 0, pixels
+  double refine_min_step = 0.25;  // (0, refine_step]
   // Planes are evaluated clamped to this range.
   double min_disparity = 0.0;
   double max_disparity = 1e30;

@@ -25,6 +25,10 @@ struct RowRun {
   float left = 0, right = 0;           // sub-pixel boundaries (see EdgeSample)
   std::array<float, 3> colour{};       // mean per channel (8-bit units), channels as the view
   std::int32_t segment = -1;           // id of the segment the run belongs to
+  // Census (dense 5x5 on grey) of the last pixel of the run (low 24 bits)
+  // and of the first pixel of the next run (high 24 bits): a local,
+  // lighting-invariant description of the run's right boundary.
+  std::uint64_t edge_census = 0;
 };
 
 struct SampledRow {
@@ -36,8 +40,13 @@ struct SampledRow {
 // from the segments' spans (keep_spans), with colours and sub-pixel
 // boundaries measured on `image` (grey or the first 3 channels; uint16 input
 // in 8-bit units via intensity_scale).
+// merge_small: consecutive runs of small segments (Segment::small) become
+// one run with segment = -1, so that only boundaries of matchable segments
+// (and of texture blocks) are edges: the edge count per row then follows the
+// matchable segments, which min_segment_area keeps independent of the resolution.
 std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments, const ImageView& image,
-                                           int stride, int first_row, double intensity_scale);
+                                           int stride, int first_row, double intensity_scale,
+                                           bool merge_small = false);
 
 // Maps the run colours of `right` so that their per-channel mean and
 // standard deviation (weighted by run length) equal those of `left`: a gain
@@ -63,6 +72,10 @@ struct ScanlineOptions {
   // smooth_tolerance) / smooth_tolerance. >= 0 and > 0.
   double w_smooth = 0.5;
   double smooth_tolerance = 3.0;
+  // Weight of the census term in an edge pair's cost (the rest is colour);
+  // the census term saturates at census_saturation * 48 differing bits. [0, 1], (0, 1].
+  double w_census = 0.5;
+  double census_saturation = 0.35;
   // Unmatched edges allowed between two consecutive matches in each view
   // before the chain restarts (a restart forgets the ordering). >= 0.
   int max_skip = 3;

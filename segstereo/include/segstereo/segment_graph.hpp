@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/compressed_sparse_row_graph.hpp>
 
 #include "segstereo/plane_fit.hpp"
 #include "segstereo/segment.hpp"
@@ -35,18 +35,28 @@ struct SegmentGraphOptions {
 
 // Undirected adjacency graph: vertex i is segment id i, edge weights from
 // colour similarity. Built from Segment::earlier_neighbours (each adjacency is
-// reported once, by the later-closing segment) and symmetric by construction.
+// reported once, by the later-closing segment) and symmetric by construction:
+// a Boost compressed-sparse-row graph holding both directions of every
+// adjacency (compact, and out-edges come sorted by neighbour id).
 class SegmentGraph {
  public:
-  using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS, boost::no_property,
-                                      boost::property<boost::edge_weight_t, double>>;
+  struct EdgeProperties {
+    double weight = 0;
+  };
+  using Graph = boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, EdgeProperties>;
 
   SegmentGraph(const std::vector<Segment>& segments, const SegmentGraphOptions& options);
 
   int vertex_count() const { return static_cast<int>(boost::num_vertices(graph_)); }
-  int edge_count() const { return static_cast<int>(boost::num_edges(graph_)); }
+  int edge_count() const { return static_cast<int>(boost::num_edges(graph_) / 2); }  // undirected adjacencies
   // Sorted neighbour ids of segment v.
   std::vector<std::int32_t> Neighbours(std::int32_t v) const;
+  // Calls f(neighbour id, edge weight) for each neighbour of v, in id order.
+  template <class F>
+  void ForEachNeighbour(std::int32_t v, F&& f) const {
+    auto [e, end] = boost::out_edges(static_cast<std::size_t>(v), graph_);
+    for (; e != end; ++e) f(static_cast<std::int32_t>(boost::target(*e, graph_)), graph_[*e].weight);
+  }
   // Weight of edge (u, v); +inf when not adjacent.
   double Weight(std::int32_t u, std::int32_t v) const;
   const Graph& graph() const { return graph_; }

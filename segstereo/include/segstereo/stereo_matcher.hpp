@@ -49,6 +49,9 @@ struct MatcherOptions {
   // mean and spread first (MatchColourStatistics), for cameras whose
   // exposure or white balance differ.
   bool normalise_colours = true;
+  // kScanline: runs of small segments are merged into texture blocks before
+  // the edge matching (see ExtractSampledRows).
+  bool merge_small_runs = true;
   SegmentMatcherOptions matching;  // kDescriptor: hypotheses, filters, cost weights
   PlaneFitOptions plane;
   SegmentGraphOptions graph;
@@ -85,6 +88,9 @@ struct MatcherOptions {
   int threads = 2;
   // Keep the left and right label images in the result (4 bytes per pixel each).
   bool keep_labels = false;
+  // Paint the per-pixel confidence (4 bytes per pixel). Validity needs no
+  // extra image: a pixel is valid iff its disparity is finite.
+  bool keep_confidence = false;
 
   void Check() const;
 };
@@ -115,7 +121,7 @@ struct MatcherStats {
 
 struct MatchResult {
   DisparityImage disparity;  // float32, left reference, +inf invalid
-  Image<float> confidence;   // [0, 1] per pixel; 0 where invalid
+  Image<float> confidence;   // [0, 1] per pixel, 0 where invalid; empty unless keep_confidence
   LabelImage labels;         // left segment ids (empty unless keep_labels)
   LabelImage right_labels;   // right segment ids (empty unless keep_labels)
   std::vector<Plane> planes; // per left segment after the fill
