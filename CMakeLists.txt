@@ -18,6 +18,14 @@ option(SEGSTEREO_BUILD_HDL "Build the cycle-level hardware model (hdl_model/)" O
 option(SEGSTEREO_BUILD_VERILATOR "Build the Verilator testbenches of hdl_model/rtl (needs verilator)" ON)
 option(SEGSTEREO_BUILD_BENCHMARKS "Build the C++ micro-benchmarks (Google Benchmark)" OFF)
 option(SEGSTEREO_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
+# Baseline instruction set on x86-64: x86-64-v2 (SSE4.2, POPCNT; every x86-64
+# CPU since about 2009). Census costs are popcounts; without POPCNT each one is
+# a library call. Set to "" for the plain x86-64 baseline.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set(SEGSTEREO_X86_LEVEL "x86-64-v2" CACHE STRING "-march level for x86-64 builds (empty: compiler default)")
+else()
+  set(SEGSTEREO_X86_LEVEL "" CACHE STRING "-march level for x86-64 builds (empty: compiler default)")
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

@@ -16,8 +16,8 @@ namespace {
 py::dict TimingsDict(const MatchTimings& t) {
   py::dict d;
   d["segmentation"] = t.segmentation;
+  d["grouping"] = t.grouping;
   d["matching"] = t.matching;
-  d["planes"] = t.planes;
   d["graph"] = t.graph;
   d["selection"] = t.selection;
   d["painting"] = t.painting;
@@ -31,6 +31,7 @@ py::dict StatsDict(const MatcherStats& s) {
   py::dict d;
   d["left_segments"] = s.left_segments;
   d["right_segments"] = s.right_segments;
+  d["left_groups"] = s.left_groups;
   d["matchable"] = s.matchable;
   d["matched"] = s.matched;
   d["reliable"] = s.reliable;
@@ -141,7 +142,7 @@ void BindMatch(py::module_& m) {
       .def_readwrite("segment_planes", &MatcherOptions::segment_planes)
       .def_readwrite("sampled_rows", &MatcherOptions::sampled_rows)
       .def_readwrite("normalise_colours", &MatcherOptions::normalise_colours)
-      .def_readwrite("merge_small_runs", &MatcherOptions::merge_small_runs)
+      .def_readwrite("group_small", &MatcherOptions::group_small)
       .def_readwrite("min_disparity", &MatcherOptions::min_disparity)
       .def_readwrite("max_disparity", &MatcherOptions::max_disparity)
       .def_readwrite("segmenter", &MatcherOptions::segmenter)
@@ -205,33 +206,26 @@ void BindMatch(py::module_& m) {
         out["disparity"] = ToNumpy(std::move(res.disparity));
         out["confidence"] = res.confidence.empty() ? py::object(py::none()) : py::object(ToNumpy(std::move(res.confidence)));
         {
-          const std::size_t n = res.matches.size();
-          py::array_t<std::int32_t> right(n), source(n);
-          py::array_t<float> cost(n), second(n), disp(n);
-          py::array_t<bool> unique(n), mutual(n);
+          const std::size_t n = res.planes.size();
+          py::array_t<std::int32_t> group(n), source(n), right(n);
+          py::array_t<bool> reliable(n);
           py::array_t<double> plane({static_cast<py::ssize_t>(n), py::ssize_t{3}});
           for (std::size_t i = 0; i < n; ++i) {
-            right.mutable_at(i) = res.matches[i].right;
-            cost.mutable_at(i) = res.matches[i].cost;
-            second.mutable_at(i) = res.matches[i].second_cost;
-            disp.mutable_at(i) = res.matches[i].disparity;
-            unique.mutable_at(i) = res.matches[i].unique;
-            mutual.mutable_at(i) = res.matches[i].mutual;
+            group.mutable_at(i) = res.group[i];
             source.mutable_at(i) = res.plane_source[i];
+            reliable.mutable_at(i) = res.reliable[i] != 0;
+            right.mutable_at(i) = i < res.matches.size() ? res.matches[i].right : -1;
             const Plane& p = res.planes[i];
             plane.mutable_at(i, 0) = p.valid ? p.a : NAN;
             plane.mutable_at(i, 1) = p.valid ? p.b : NAN;
             plane.mutable_at(i, 2) = p.valid ? p.c : NAN;
           }
           py::dict seg;
-          seg["right"] = right;
-          seg["cost"] = cost;
-          seg["second_cost"] = second;
-          seg["disparity"] = disp;
-          seg["unique"] = unique;
-          seg["mutual"] = mutual;
+          seg["group"] = group;
+          seg["reliable"] = reliable;
           seg["plane_source"] = source;
           seg["plane"] = plane;
+          seg["right"] = right;
           out["segments"] = seg;
         }
         out["right_labels"] = res.right_labels.empty() ? py::object(py::none()) : py::object(ToNumpy(std::move(res.right_labels)));

@@ -10,6 +10,7 @@ set(SEGSTEREO_SOURCES
   src/refiner.cpp
   src/scanline_matcher.cpp
   src/segment_planes.cpp
+  src/segment_groups.cpp
   src/plane_selector.cpp
   src/stereo_matcher.cpp
   src/line_filter.cpp
@@ -32,6 +33,8 @@ target_compile_features(segstereo PUBLIC cxx_std_17)
 target_compile_options(segstereo PRIVATE ${SEGSTEREO_WARNINGS})
 if(SEGSTEREO_NATIVE)
   target_compile_options(segstereo PRIVATE -march=native)
+elseif(SEGSTEREO_X86_LEVEL)
+  target_compile_options(segstereo PRIVATE -march=${SEGSTEREO_X86_LEVEL})
 endif()
 # OpenCV only appears in the implementation (image codecs, the SGBM baseline);
 # the public headers use segstereo's own Image types.

@@ -82,13 +82,15 @@ class MatchResult:
     valid: bool (H, W), finite disparity.
     labels, right_labels: int32 (H, W) segment ids of each view, or None
       unless keep_labels=True.
-    timings: milliseconds per stage (segmentation, matching, planes, graph,
-      painting, refinement, lr_check, total).
+    timings: milliseconds per stage (segmentation, grouping, matching, graph,
+      selection, painting, refinement, lr_check, total).
     stats: segment counts (left/right segments, matchable, matched, reliable,
       filled, unfilled, pairs_evaluated, min_segment_area, refined_pixels).
-    segments: per left segment (index = label): right (best right segment or
-      -1), cost, second_cost, disparity, unique, mutual, plane_source (the
-      reliable segment whose plane it took, -1 none), plane (a, b, c; NaN none).
+    segments: per left segment (index = label): group (its group of small
+      segments), reliable (its group's plane came from its own matches),
+      plane_source (group whose plane it took, -1 none), plane (a, b, c of
+      d = a*x + b*y + c; NaN: none), right (descriptor path: best right
+      segment, else -1).
     """
 
     disparity: np.ndarray

@@ -51,13 +51,16 @@ struct Sample {
 }  // namespace
 
 void SelectPlanes(const ImageView& left, const ImageView& right, const std::vector<Segment>& segments,
-                  const SegmentGraph& graph, const std::vector<bool>& reliable, const PlaneSelectorOptions& o,
-                  std::vector<Plane>* planes, PlaneSelectorStats* stats) {
+                  const SegmentGroups* groups, const SegmentGraph& graph, const std::vector<bool>& reliable,
+                  const PlaneSelectorOptions& o, std::vector<Plane>* planes, PlaneSelectorStats* stats) {
   o.Check();
   CheckInputImage(left, "left");
   CheckInputImage(right, "right");
   CheckSameShape(left, right, "left", "right");
-  const std::size_t n = segments.size();
+  const std::vector<Segment>& units = groups ? groups->groups : segments;
+  const std::size_t n = units.size();
+  if (groups && groups->group_of.size() != segments.size())
+    throw InvalidArgument("SelectPlanes: the groups do not belong to these segments");
   if (planes->size() != n || reliable.size() != n || static_cast<std::size_t>(graph.vertex_count()) != n)
     throw InvalidArgument("SelectPlanes: planes, reliable and graph must have one entry per segment");
   PlaneSelectorStats st;
@@ -70,24 +73,33 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
   const std::vector<std::uint32_t> cl = CensusImage(left, pattern), cr = CensusImage(right, pattern);
   const int w = left.width;
 
-  // Samples per segment, evenly through its spans.
+  // Samples per unit, evenly through its pixels (its members' spans in order):
+  // sample k sits at pixel index floor((2k + 1) * area / (2m)).
   std::vector<std::size_t> first(n + 1, 0);
   std::vector<Sample> samples;
   for (std::size_t i = 0; i < n; ++i) {
-    const Segment& s = segments[i];
-    if (s.area > 0 && s.spans.empty())
-      throw InvalidArgument("SelectPlanes: segment " + std::to_string(s.id) + " has no spans");
-    const std::int64_t m = std::min<std::int64_t>(o.samples, s.area);
-    std::int64_t next = 0, k = 0, seen = 0;
-    for (const Span& sp : s.spans) {
-      for (int x = sp.x0; x < sp.x1; ++x, ++seen) {
-        // Sample k sits at pixel index floor((k + 0.5) * area / m).
-        if (k < m && seen == next) {
-          samples.push_back({x, sp.y});
+    const std::int64_t area = units[i].area;
+    const std::int64_t m = std::min<std::int64_t>(o.samples, area);
+    std::int64_t k = 0, seen = 0;
+    std::int64_t next = m > 0 ? area / (2 * m) : 0;
+    auto take = [&](const Segment& s) {
+      if (s.area > 0 && s.spans.empty())
+        throw InvalidArgument("SelectPlanes: segment " + std::to_string(s.id) + " has no spans");
+      for (const Span& sp : s.spans) {
+        const std::int64_t len = sp.x1 - sp.x0;
+        while (k < m && next < seen + len) {
+          samples.push_back({static_cast<std::int32_t>(sp.x0 + (next - seen)), sp.y});
           ++k;
-          next = ((2 * k + 1) * s.area) / (2 * m);
+          next = ((2 * k + 1) * area) / (2 * m);
         }
+        seen += len;
       }
+    };
+    if (groups) {
+      for (std::int32_t j = groups->member_begin[i]; j < groups->member_begin[i + 1]; ++j)
+        take(segments[static_cast<std::size_t>(groups->members[static_cast<std::size_t>(j)])]);
+    } else {
+      take(units[i]);
     }
     first[i + 1] = samples.size();
   }
@@ -141,10 +153,10 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
         changed[i] = true;
       }
       // Local search around the (new) plane, coarse to fine.
-      if (o.refine_area >= 0 && segments[i].area >= o.refine_area && pl[i].valid) {
-        const Segment& sg = segments[i];
+      if (o.refine_area >= 0 && units[i].area >= o.refine_area && pl[i].valid) {
+        const Segment& sg = units[i];
         const double ex = std::max(1, sg.width()), ey = std::max(1, sg.height());
-        for (double step = o.refine_step; step >= o.refine_min_step * 0.999; step *= 0.5) {
+        for (double delta = o.refine_step; delta >= o.refine_min_step * 0.999; delta *= 0.5) {
           bool improved = true;
           while (improved) {
             improved = false;
@@ -152,15 +164,15 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
               Plane q = pl[i];
               const double sgn = k % 2 ? -1.0 : 1.0;
               if (k < 2) {
-                q.c += sgn * step;
+                q.c += sgn * delta;
               } else if (k < 4) {
-                // Slope in x by `step` across the width, pivoting at the centroid.
-                const double da = sgn * step / ex;
+                // Slope in x by `delta` across the width, pivoting at the centroid.
+                const double da = sgn * delta / ex;
                 q.a += da;
                 q.c -= da * sg.cx();
                 q.fronto = false;
               } else {
-                const double db = sgn * step / ey;
+                const double db = sgn * delta / ey;
                 q.b += db;
                 q.c -= db * sg.cy();
                 q.fronto = false;

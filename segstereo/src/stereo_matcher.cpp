@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "segstereo/errors.hpp"
+#include "segstereo/segment_groups.hpp"
 
 namespace segstereo {
 
@@ -57,20 +58,111 @@ double IntensityScale(const ImageView& v, const SegmenterOptions& o) {
   return input_max / 255.0;
 }
 
-// The right view's plane of a matched pair: a left point (x, y) with
-// disparity d(x, y) = a x + b y + c is seen at xr = x - d, so in right
-// coordinates x = (xr + b y + c) / (1 - a) and d = a x + b y + c.
-Plane ToRightView(const Plane& p) {
-  Plane r = p;
-  const double k = 1.0 - p.a;
-  if (std::abs(k) < 1e-6) {
-    r.valid = false;
-    return r;
+// Runs of the sampled rows relabelled with their group; consecutive runs of
+// one group merge (the edge between them is inside the group).
+void RelabelRuns(const std::vector<std::int32_t>& group_of, std::vector<SampledRow>* rows) {
+  for (SampledRow& row : *rows) {
+    std::size_t w = 0;
+    for (std::size_t k = 0; k < row.runs.size(); ++k) {
+      RowRun r = row.runs[k];
+      r.segment = group_of[static_cast<std::size_t>(r.segment)];
+      if (w > 0 && row.runs[w - 1].segment == r.segment) {
+        RowRun& prev = row.runs[w - 1];
+        // Length-weighted colour of the merged run; the census of its right
+        // boundary is the later run's.
+        const double a = prev.x1 - prev.x0, b = r.x1 - r.x0;
+        for (std::size_t c = 0; c < 3; ++c)
+          prev.colour[c] = static_cast<float>((a * prev.colour[c] + b * r.colour[c]) / (a + b));
+        prev.x1 = r.x1;
+        prev.right = r.right;
+        prev.edge_census = r.edge_census;
+      } else {
+        row.runs[w++] = r;
+      }
+    }
+    row.runs.resize(w);
   }
-  r.a = p.a / k;
-  r.b = p.b / k;
-  r.c = p.c / k;
-  return r;
+}
+
+struct Segmented {
+  Segmentation left, right;
+};
+
+Segmented SegmentViews(const ImageView& left, const ImageView& right, const SegmenterOptions& so_left,
+                       const SegmenterOptions& so_right, int threads) {
+  Segmented s;
+  if (threads >= 2) {
+    std::exception_ptr err;
+    std::thread th([&] {
+      try {
+        s.right = SegmentImage(right, so_right);
+      } catch (...) {
+        err = std::current_exception();
+      }
+    });
+    try {
+      s.left = SegmentImage(left, so_left);
+    } catch (...) {
+      th.join();
+      throw;
+    }
+    th.join();
+    if (err) std::rethrow_exception(err);
+  } else {
+    s.left = SegmentImage(left, so_left);
+    s.right = SegmentImage(right, so_right);
+  }
+  return s;
+}
+
+// Planes per unit and whether they are reliable: the output of the
+// correspondence stage, whichever strategy produced it.
+struct UnitPlanes {
+  std::vector<Plane> planes;
+  std::vector<bool> reliable;
+};
+
+// Invalidates left pixels whose right-view correspondence has a different
+// disparity (right map: right-view reference, +inf unknown).
+void LeftRightCheck(const DisparityImage& rmap, double tolerance, DisparityImage* disparity,
+                    Image<float>* confidence) {
+  const int width = disparity->width(), height = disparity->height();
+  for (int y = 0; y < height; ++y) {
+    float* d = disparity->row(y);
+    float* c = confidence->empty() ? nullptr : confidence->row(y);
+    const float* rr = rmap.row(y);
+    for (int x = 0; x < width; ++x) {
+      if (!std::isfinite(d[x])) continue;
+      const int xr = static_cast<int>(std::lround(static_cast<float>(x) - d[x]));
+      if (xr < 0 || xr >= width) continue;  // outside the right view: nothing to check against
+      if (!(std::abs(rr[xr] - d[x]) <= tolerance)) {  // also when the right view has no value
+        d[x] = std::numeric_limits<float>::infinity();
+        if (c) c[x] = 0.0f;
+      }
+    }
+  }
+}
+
+// A horizontally mirrored copy of a view (any type, channels kept).
+struct Mirrored {
+  std::vector<std::uint8_t> bytes;
+  ImageView view;
+};
+
+Mirrored Mirror(const ImageView& v) {
+  Mirrored m;
+  const std::size_t px = static_cast<std::size_t>(v.channels) * BytesPerSample(v.type);
+  const std::size_t row = px * static_cast<std::size_t>(v.width);
+  m.bytes.resize(row * static_cast<std::size_t>(v.height));
+  for (int y = 0; y < v.height; ++y) {
+    const std::uint8_t* src = v.data + static_cast<std::ptrdiff_t>(y) * v.stride;
+    std::uint8_t* dst = m.bytes.data() + row * static_cast<std::size_t>(y);
+    for (int x = 0; x < v.width; ++x)
+      std::copy(src + px * static_cast<std::size_t>(x), src + px * static_cast<std::size_t>(x + 1),
+                dst + px * static_cast<std::size_t>(v.width - 1 - x));
+  }
+  m.view = ImageView(m.bytes.data(), v.width, v.height, v.channels, v.type, static_cast<std::ptrdiff_t>(row));
+  return m;
 }
 
 }  // namespace
@@ -84,6 +176,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   CheckSameShape(left, right, "left", "right");
   const MatcherOptions& o = options_;
   const int width = left.width, height = left.height;
+  const bool scanline = o.correspondence == MatcherOptions::Correspondence::kScanline;
   MatchResult result;
 
   // 1. Segment both views (in parallel).
@@ -94,59 +187,48 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   SegmenterOptions so_left = so, so_right = so;
   so_left.keep_spans = true;  // the painter needs the left spans
   // The right spans: for the sampled rows, the LR check or the labels.
-  so_right.keep_spans = o.correspondence == MatcherOptions::Correspondence::kScanline || o.lr_check || o.keep_labels;
-  Segmentation seg_left, seg_right;
-  if (o.threads >= 2) {
-    std::exception_ptr err;
-    std::thread th([&] {
-      try {
-        seg_right = SegmentImage(right, so_right);
-      } catch (...) {
-        err = std::current_exception();
-      }
-    });
-    seg_left = SegmentImage(left, so_left);
-    th.join();
-    if (err) std::rethrow_exception(err);
-  } else {
-    seg_left = SegmentImage(left, so_left);
-    seg_right = SegmentImage(right, so_right);
-  }
-  const std::vector<Segment>& ls = seg_left.segments;
-  const std::vector<Segment>& rs = seg_right.segments;
+  so_right.keep_spans = scanline || o.lr_check || o.keep_labels;
+  Segmented seg = SegmentViews(left, right, so_left, so_right, o.threads);
+  const std::vector<Segment>& ls = seg.left.segments;
+  const std::vector<Segment>& rs = seg.right.segments;
   const auto t1 = Clock::now();
 
-  // 2-3. Correspondence and planes per left segment.
+  // 2. Groups: small segments join a neighbour (scanline path only; the
+  //    descriptor path matches every segment on its own).
+  const std::int64_t group_area = scanline && o.group_small ? so.min_segment_area : 0;
+  const SegmentGroups lg = GroupSmallSegments(ls, group_area);
   const double iscale = IntensityScale(left, so);
-  std::vector<Plane> planes(ls.size());
-  std::vector<bool> reliable(ls.size(), false);
+  const std::size_t nu = lg.groups.size();
+  UnitPlanes up{std::vector<Plane>(nu), std::vector<bool>(nu, false)};
   std::vector<SegmentMatch> matches;
   MatchStats mstats;
-  Clock::time_point t2, t3;
-  if (o.correspondence == MatcherOptions::Correspondence::kScanline) {
+  std::vector<SampledRow> lrows, rrows;
+  if (scanline) {
     const int stride = std::max(1, (height + o.sampled_rows - 1) / o.sampled_rows);
     const int first = (height - 1 - (height - 1) / stride * stride) / 2;  // centre the sampled rows
-    const std::vector<SampledRow> lrows = ExtractSampledRows(ls, left, stride, first, iscale, o.merge_small_runs);
-    std::vector<SampledRow> rrows = ExtractSampledRows(rs, right, stride, first, iscale, o.merge_small_runs);
+    lrows = ExtractSampledRows(ls, left, stride, first, iscale);
+    rrows = ExtractSampledRows(rs, right, stride, first, iscale);
+    RelabelRuns(lg.group_of, &lrows);
+    RelabelRuns(GroupSmallSegments(rs, group_area).group_of, &rrows);
     if (o.normalise_colours) MatchColourStatistics(lrows, &rrows);
+  }
+  const auto t2 = Clock::now();
+
+  // 3. Correspondence: planes per unit (group or segment).
+  if (scanline) {
     ScanlineOptions sco = o.scanline;
     sco.min_disparity = o.min_disparity;
     sco.max_disparity = o.max_disparity;
     ScanlineStats sst;
     const auto edge_matches = MatchScanlines(lrows, rrows, sco, &sst);
-    t2 = Clock::now();
-    SegmentPlanes sp = FitSegmentPlanes(lrows, edge_matches, ls.size(), o.segment_planes, o.plane);
-    planes = std::move(sp.planes);
-    reliable = std::move(sp.reliable);
-    mstats.left_segments = static_cast<std::int64_t>(ls.size());
+    SegmentPlanes sp = FitSegmentPlanes(lrows, edge_matches, nu, o.segment_planes, o.plane);
+    up.planes = std::move(sp.planes);
+    up.reliable = std::move(sp.reliable);
     mstats.pairs_evaluated = sst.cells;
-    for (std::size_t i = 0; i < ls.size(); ++i) {
-      if (sp.points[i] > 0) ++mstats.matched;
-      if (!ls[i].small) ++mstats.matchable;
+    for (std::size_t g = 0; g < nu; ++g) {
+      if (sp.points[g] > 0) ++mstats.matched;
+      if (!lg.groups[g].small) ++mstats.matchable;
     }
-    matches.resize(ls.size());
-    for (std::size_t i = 0; i < ls.size(); ++i) matches[i].left = static_cast<std::int32_t>(i);
-    t3 = Clock::now();
   } else {
     SegmentMatcherOptions mo = o.matching;
     mo.min_disparity = o.min_disparity;
@@ -154,47 +236,50 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     mo.intensity_scale = iscale;
     mo.image_width = width;
     matches = MatchSegments(ls, rs, height, mo, o.threads, &mstats);
-    t2 = Clock::now();
     for (std::size_t i = 0; i < ls.size(); ++i) {
       const SegmentMatch& m = matches[i];
       if (m.right < 0) continue;
-      const Segment& r = rs[static_cast<std::size_t>(m.right)];
       Plane init;
       init.valid = true;
       init.b = m.eval.slope_y;
       init.c = m.eval.disparity - m.eval.slope_y * ls[i].cy();
-      planes[i] = FitPlane(EdgeCorrespondences(ls[i], r, m.eval), o.plane, &init);
-      reliable[i] = planes[i].valid && planes[i].inliers >= o.min_plane_inliers && m.cost <= o.max_match_cost &&
-                    (m.unique || !o.require_unique) && (m.mutual || !o.require_mutual);
+      up.planes[i] = FitPlane(EdgeCorrespondences(ls[i], rs[static_cast<std::size_t>(m.right)], m.eval), o.plane,
+                              &init);
+      up.reliable[i] = up.planes[i].valid && up.planes[i].inliers >= o.min_plane_inliers &&
+                       m.cost <= o.max_match_cost && (m.unique || !o.require_unique) &&
+                       (m.mutual || !o.require_mutual);
     }
-    t3 = Clock::now();
   }
+  const auto t3 = Clock::now();
 
-  // 4. Fill from reliable neighbours over the adjacency graph.
+  // 4. Fill over the units' adjacency graph, then plane selection on it.
   SegmentGraphOptions go = o.graph;
   go.intensity_scale = iscale;
-  SegmentGraph graph(ls, go);
-  FillResult fill = FillPlanes(graph, ls, planes, reliable, go);
-  const auto t4a = Clock::now();
+  SegmentGraph graph(lg.groups, go);
+  FillResult fill = FillPlanes(graph, lg.groups, up.planes, up.reliable, go);
+  const auto t4 = Clock::now();
   if (o.selection.passes > 0) {
     PlaneSelectorOptions pso = o.selection;
     pso.min_disparity = o.min_disparity;
     pso.max_disparity = std::isfinite(o.max_disparity) ? o.max_disparity : 1e30;
-    SelectPlanes(left, right, ls, graph, reliable, pso, &fill.planes);
+    SelectPlanes(left, right, ls, &lg, graph, up.reliable, pso, &fill.planes);
   }
-  const auto t4 = Clock::now();
+  const auto t5 = Clock::now();
 
-  // 5. Dense disparity and confidence.
+  // 5. Dense disparity (each segment painted with its group's plane).
+  std::vector<Plane> seg_planes(ls.size());
+  for (std::size_t i = 0; i < ls.size(); ++i) seg_planes[i] = fill.planes[static_cast<std::size_t>(lg.group_of[i])];
   RasterOptions ro;
   ro.min_disparity = o.min_disparity;
   ro.max_disparity = o.max_disparity;
-  result.disparity = PaintDisparity(ls, fill.planes, width, height, ro);
+  result.disparity = PaintDisparity(ls, seg_planes, width, height, ro);
   if (o.keep_confidence) {
     std::vector<float> conf(ls.size(), 0.0f);
     for (std::size_t i = 0; i < ls.size(); ++i) {
-      if (!fill.planes[i].valid) continue;
+      const std::size_t g = static_cast<std::size_t>(lg.group_of[i]);
+      if (!fill.planes[g].valid) continue;
       // Own plane: high; filled: decays with the path cost to its source.
-      conf[i] = reliable[i] ? 1.0f : static_cast<float>(0.5 / (1.0 + fill.cost[i] / 20.0));
+      conf[i] = up.reliable[g] ? 1.0f : static_cast<float>(0.5 / (1.0 + fill.cost[g] / 20.0));
     }
     result.confidence = PaintSegmentValues(ls, conf, width, height, 0.0f);
   }
@@ -202,7 +287,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     result.labels = PaintLabels(ls, width, height);
     result.right_labels = PaintLabels(rs, width, height);
   }
-  const auto t5 = Clock::now();
+  const auto t6 = Clock::now();
 
   // 6. Optional census refinement around the planes.
   if (o.refinement) {
@@ -213,59 +298,57 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     result.disparity = RefineDisparity(left, right, result.disparity, fo, &rst);
     result.stats.refined_pixels = rst.refined;
   }
-  const auto t5r = Clock::now();
+  const auto t7 = Clock::now();
 
-  // 7. Optional left-right check against the right view's map painted from
-  //    the mutually matched reliable planes.
+  // 7. Optional left-right check. Mirroring both views and swapping them
+  //    turns the right view into a left reference with positive disparities,
+  //    so the same pipeline gives the right view's map (mirrored back).
   if (o.lr_check) {
-    std::vector<Plane> right_planes(rs.size());
-    for (std::size_t i = 0; i < ls.size(); ++i)
-      if (reliable[i] && matches[i].mutual)
-        right_planes[static_cast<std::size_t>(matches[i].right)] = ToRightView(planes[i]);
-    RasterOptions rro = ro;
-    DisparityImage rmap = PaintDisparity(rs, right_planes, width, height, rro);
-    for (int y = 0; y < height; ++y) {
-      float* d = result.disparity.row(y);
-      float* c = result.confidence.empty() ? nullptr : result.confidence.row(y);
-      const float* rr = rmap.row(y);
-      for (int x = 0; x < width; ++x) {
-        if (!std::isfinite(d[x])) continue;
-        const int xr = static_cast<int>(std::lround(static_cast<float>(x) - d[x]));
-        if (xr < 0 || xr >= width) continue;  // outside the right view: nothing to check against
-        if (std::isfinite(rr[xr]) && std::abs(rr[xr] - d[x]) > o.lr_tolerance) {
-          d[x] = std::numeric_limits<float>::infinity();
-          if (c) c[x] = 0.0f;
-        }
-      }
-    }
+    MatcherOptions ro_opts = o;
+    ro_opts.lr_check = false;
+    ro_opts.keep_labels = ro_opts.keep_confidence = false;
+    const Mirrored ml = Mirror(left), mr = Mirror(right);
+    const DisparityImage mirrored = StereoMatcher(ro_opts).Compute(mr.view, ml.view).disparity;
+    DisparityImage rmap(width, height);
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x) rmap.at(x, y) = mirrored.at(width - 1 - x, y);
+    LeftRightCheck(rmap, o.lr_tolerance, &result.disparity, &result.confidence);
   }
-  const auto t6 = Clock::now();
+  const auto t8 = Clock::now();
 
-  result.planes = std::move(fill.planes);
-  result.plane_source = std::move(fill.source);
-  result.matches = std::move(matches);
-  MatchTimings& tm = result.timings;
-  tm.segmentation = Ms(t0, t1);
-  tm.matching = Ms(t1, t2);
-  tm.planes = Ms(t2, t3);
-  tm.graph = Ms(t3, t4a);
-  tm.selection = Ms(t4a, t4);
-  tm.painting = Ms(t4, t5);
-  tm.refinement = Ms(t5, t5r);
-  tm.lr_check = Ms(t5r, t6);
-  tm.total = Ms(t0, t6);
   MatcherStats& st = result.stats;
   st.left_segments = static_cast<std::int64_t>(ls.size());
   st.right_segments = static_cast<std::int64_t>(rs.size());
+  st.left_groups = static_cast<std::int64_t>(nu);
   st.matchable = mstats.matchable;
   st.matched = mstats.matched;
   st.pairs_evaluated = mstats.pairs_evaluated;
   st.min_segment_area = so.min_segment_area;
-  for (std::size_t i = 0; i < ls.size(); ++i) {
-    if (reliable[i]) ++st.reliable;
-    else if (result.planes[i].valid) ++st.filled;
+  for (std::size_t g = 0; g < nu; ++g) {
+    if (up.reliable[g]) ++st.reliable;
+    else if (fill.planes[g].valid) ++st.filled;
     else ++st.unfilled;
   }
+  result.group = lg.group_of;
+  result.reliable.resize(ls.size());
+  result.plane_source.resize(ls.size());
+  for (std::size_t i = 0; i < ls.size(); ++i) {
+    const std::size_t g = static_cast<std::size_t>(lg.group_of[i]);
+    result.reliable[i] = up.reliable[g];
+    result.plane_source[i] = fill.source[g];
+  }
+  result.planes = std::move(seg_planes);
+  result.matches = std::move(matches);
+  MatchTimings& tm = result.timings;
+  tm.segmentation = Ms(t0, t1);
+  tm.grouping = Ms(t1, t2);
+  tm.matching = Ms(t2, t3);
+  tm.graph = Ms(t3, t4);
+  tm.selection = Ms(t4, t5);
+  tm.painting = Ms(t5, t6);
+  tm.refinement = Ms(t6, t7);
+  tm.lr_check = Ms(t7, t8);
+  tm.total = Ms(t0, t8);
   return result;
 }
 

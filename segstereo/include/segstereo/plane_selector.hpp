@@ -14,6 +14,7 @@
 #include "segstereo/plane_fit.hpp"
 #include "segstereo/segment.hpp"
 #include "segstereo/segment_graph.hpp"
+#include "segstereo/segment_groups.hpp"
 
 namespace segstereo {
 
@@ -52,11 +53,15 @@ struct PlaneSelectorStats {
   std::int64_t changed = 0;      // segments whose plane changed
 };
 
-// Updates `planes` in place (planes[i] for segment i; invalid planes are
-// candidates for nobody and may receive one). `reliable` marks segments whose
-// plane came from their own match.
+// Updates `planes` in place (planes[i] for unit i; invalid planes are
+// candidates for nobody and may receive one). The units are the segments
+// themselves (groups == nullptr; they need their spans), or the groups of
+// `groups` (graph, planes and reliable then index groups, and each group's
+// pixels are its members' spans). `reliable` marks units whose plane came
+// from their own match.
 void SelectPlanes(const ImageView& left, const ImageView& right, const std::vector<Segment>& segments,
-                  const SegmentGraph& graph, const std::vector<bool>& reliable, const PlaneSelectorOptions& options,
-                  std::vector<Plane>* planes, PlaneSelectorStats* stats = nullptr);
+                  const SegmentGroups* groups, const SegmentGraph& graph, const std::vector<bool>& reliable,
+                  const PlaneSelectorOptions& options, std::vector<Plane>* planes,
+                  PlaneSelectorStats* stats = nullptr);
 
 }  // namespace segstereo

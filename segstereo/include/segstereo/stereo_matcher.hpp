@@ -49,9 +49,10 @@ struct MatcherOptions {
   // mean and spread first (MatchColourStatistics), for cameras whose
   // exposure or white balance differ.
   bool normalise_colours = true;
-  // kScanline: runs of small segments are merged into texture blocks before
-  // the edge matching (see ExtractSampledRows).
-  bool merge_small_runs = true;
+  // kScanline: small segments join their most similar neighbour
+  // (segment_groups.hpp) in both views; planes, graph and selection then work
+  // on groups, and the edges between runs of one group are not matched.
+  bool group_small = true;
   SegmentMatcherOptions matching;  // kDescriptor: hypotheses, filters, cost weights
   PlaneFitOptions plane;
   SegmentGraphOptions graph;
@@ -77,9 +78,9 @@ struct MatcherOptions {
   bool refinement = true;
   RefinerOptions refine;  // its min/max_disparity are overridden by the bounds above
 
-  // Left-right check: also paint the right view's map from the mutually
-  // matched planes and invalidate left pixels whose correspondence disagrees
-  // by more than lr_tolerance pixels.
+  // Left-right check: also compute the right view's map (the same pipeline on
+  // the mirrored, swapped pair) and invalidate left pixels whose
+  // correspondence disagrees by more than lr_tolerance pixels. Doubles the work.
   bool lr_check = false;
   double lr_tolerance = 1.0;  // > 0
 
@@ -97,23 +98,24 @@ struct MatcherOptions {
 
 struct MatchTimings {  // milliseconds, wall clock
   double segmentation = 0;  // both views (in parallel when threads >= 2)
-  double matching = 0;      // candidate search and pair costs (segment space)
-  double planes = 0;        // plane fits of matched segments
+  double grouping = 0;      // small segments into groups, runs of the sampled rows
+  double matching = 0;      // correspondence and plane fits (segment space)
   double graph = 0;         // adjacency graph and fill
   double selection = 0;     // plane selection on the graph
   double painting = 0;      // dense disparity and confidence
   double refinement = 0;    // census refinement (0 when off)
-  double lr_check = 0;
+  double lr_check = 0;      // includes the right view's whole pipeline
   double total = 0;
 };
 
 struct MatcherStats {
   std::int64_t left_segments = 0, right_segments = 0;
+  std::int64_t left_groups = 0, right_groups = 0;  // after grouping small segments
   std::int64_t matchable = 0;       // left segments not small
   std::int64_t matched = 0;         // with a best right segment
-  std::int64_t reliable = 0;        // plane sources
-  std::int64_t filled = 0;          // planes taken from the graph
-  std::int64_t unfilled = 0;        // left without a plane (+inf)
+  std::int64_t reliable = 0;        // groups that are plane sources
+  std::int64_t filled = 0;          // groups whose plane came over the graph
+  std::int64_t unfilled = 0;        // groups without a plane (+inf)
   std::int64_t pairs_evaluated = 0;
   std::int64_t min_segment_area = 0;  // the area threshold used
   std::int64_t refined_pixels = 0;    // pixels the refiner moved off their plane
@@ -124,9 +126,12 @@ struct MatchResult {
   Image<float> confidence;   // [0, 1] per pixel, 0 where invalid; empty unless keep_confidence
   LabelImage labels;         // left segment ids (empty unless keep_labels)
   LabelImage right_labels;   // right segment ids (empty unless keep_labels)
-  std::vector<Plane> planes; // per left segment after the fill
-  std::vector<SegmentMatch> matches;       // per left segment (segment space)
-  std::vector<std::int32_t> plane_source;  // per left segment: reliable segment its plane came from, -1 none
+  // Per left segment (index = segment id = label):
+  std::vector<Plane> planes;               // the plane it was painted with (invalid: +inf)
+  std::vector<std::int32_t> group;         // its group (segment_groups.hpp)
+  std::vector<std::uint8_t> reliable;      // 1 if its group's plane came from its own matches
+  std::vector<std::int32_t> plane_source;  // group whose match gave the plane, -1 none
+  std::vector<SegmentMatch> matches;       // kDescriptor only: the segment-space match
   MatchTimings timings;
   MatcherStats stats;
 };
