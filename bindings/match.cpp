@@ -143,6 +143,7 @@ void BindMatch(py::module_& m) {
       .def_readwrite("sampled_rows", &MatcherOptions::sampled_rows)
       .def_readwrite("normalise_colours", &MatcherOptions::normalise_colours)
       .def_readwrite("group_small", &MatcherOptions::group_small)
+      .def_readwrite("min_run_fraction", &MatcherOptions::min_run_fraction)
       .def_readwrite("min_disparity", &MatcherOptions::min_disparity)
       .def_readwrite("max_disparity", &MatcherOptions::max_disparity)
       .def_readwrite("segmenter", &MatcherOptions::segmenter)

@@ -88,13 +88,11 @@ Image<std::uint16_t> ToGrey16(const ImageView& image) {
   return out;
 }
 
-void CensusRow(const std::uint16_t* const* rows, int width, const CensusPattern& pattern, std::uint64_t* out,
-               std::vector<std::uint16_t>* scratch) {
-  const int w = width;
-  const int rx = pattern.radius_x();
-  const int ry = pattern.radius_y();
-  // Rows padded by replication so that the inner loop has no bounds checks
-  // (and vectorises): pad[x + rx] = row[clamp(x)].
+namespace {
+
+// Rows padded by replication so that the inner loop has no bounds checks
+// (and vectorises): pad[r][x + rx] = rows[r][clamp(x)].
+const std::uint16_t* PadRows(const std::uint16_t* const* rows, int w, int rx, int ry, std::vector<std::uint16_t>* scratch) {
   const int pw = w + 2 * rx;
   std::vector<std::uint16_t>& pad = *scratch;
   pad.resize(static_cast<std::size_t>(pw) * static_cast<std::size_t>(2 * ry + 1));
@@ -107,13 +105,37 @@ void CensusRow(const std::uint16_t* const* rows, int width, const CensusPattern&
     }
     std::copy(src, src + w, dst + rx);
   }
-  std::fill(out, out + w, std::uint64_t{0});
+  return pad.data();
+}
+
+template <class Word>
+void CensusRowT(const std::uint16_t* const* rows, int w, const CensusPattern& pattern, Word* out,
+                std::vector<std::uint16_t>* scratch) {
+  const int rx = pattern.radius_x(), ry = pattern.radius_y();
+  const std::size_t pw = static_cast<std::size_t>(w + 2 * rx);
+  const std::uint16_t* pad = PadRows(rows, w, rx, ry, scratch);
+  std::fill(out, out + w, Word{0});
   for (std::size_t k = 0; k < pattern.pairs.size(); ++k) {
     const CensusPair& p = pattern.pairs[k];
-    const std::uint16_t* a = pad.data() + static_cast<std::size_t>(p.dy1 + ry) * static_cast<std::size_t>(pw) + rx + p.dx1;
-    const std::uint16_t* b = pad.data() + static_cast<std::size_t>(p.dy2 + ry) * static_cast<std::size_t>(pw) + rx + p.dx2;
-    for (int x = 0; x < w; ++x) out[x] |= static_cast<std::uint64_t>(a[x] < b[x]) << k;
+    const std::uint16_t* a = pad + static_cast<std::size_t>(p.dy1 + ry) * pw + static_cast<std::size_t>(rx + p.dx1);
+    const std::uint16_t* b = pad + static_cast<std::size_t>(p.dy2 + ry) * pw + static_cast<std::size_t>(rx + p.dx2);
+    for (int x = 0; x < w; ++x) out[x] |= static_cast<Word>(static_cast<Word>(a[x] < b[x]) << k);
   }
+}
+
+}  // namespace
+
+void CensusRow(const std::uint16_t* const* rows, int width, const CensusPattern& pattern, std::uint64_t* out,
+               std::vector<std::uint16_t>* scratch) {
+  CensusRowT(rows, width, pattern, out, scratch);
+}
+
+void CensusRow32(const std::uint16_t* const* rows, int width, const CensusPattern& pattern, std::uint32_t* out,
+                 std::vector<std::uint16_t>* scratch) {
+  if (pattern.pairs.size() > 32)
+    throw InvalidArgument("CensusRow32: pattern '" + pattern.name + "' has " + std::to_string(pattern.pairs.size()) +
+                          " comparisons; at most 32 fit");
+  CensusRowT(rows, width, pattern, out, scratch);
 }
 
 std::uint64_t CensusPixelReference(const Image<std::uint16_t>& grey, int x, int y, const CensusPattern& pattern) {

@@ -32,14 +32,11 @@ std::vector<std::uint32_t> CensusImage(const ImageView& view, const CensusPatter
   const Image<std::uint16_t> grey = ToGrey16(view);
   const int w = view.width, h = view.height, ry = pattern.radius_y();
   std::vector<std::uint32_t> out(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
-  std::vector<std::uint64_t> row(static_cast<std::size_t>(w));
   std::vector<std::uint16_t> scratch;
   std::vector<const std::uint16_t*> rows(static_cast<std::size_t>(2 * ry + 1));
   for (int y = 0; y < h; ++y) {
     for (int dy = -ry; dy <= ry; ++dy) rows[static_cast<std::size_t>(dy + ry)] = grey.row(std::clamp(y + dy, 0, h - 1));
-    CensusRow(rows.data(), w, pattern, row.data(), &scratch);
-    std::uint32_t* o = out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-    for (int x = 0; x < w; ++x) o[x] = static_cast<std::uint32_t>(row[static_cast<std::size_t>(x)]);
+    CensusRow32(rows.data(), w, pattern, out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w), &scratch);
   }
   return out;
 }

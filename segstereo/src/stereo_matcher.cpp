@@ -37,6 +37,8 @@ void MatcherOptions::Check() const {
   sc.max_disparity = max_disparity;
   sc.Check();
   segment_planes.Check();
+  if (!(min_run_fraction >= 0 && min_run_fraction <= 0.1))
+    throw InvalidArgument("MatcherOptions.min_run_fraction must be in [0, 0.1], got " + std::to_string(min_run_fraction));
   if (sampled_rows < 1)
     throw InvalidArgument("MatcherOptions.sampled_rows must be >= 1, got " + std::to_string(sampled_rows));
   plane.Check();
@@ -81,6 +83,46 @@ void RelabelRuns(const std::vector<std::int32_t>& group_of, std::vector<SampledR
       }
     }
     row.runs.resize(w);
+  }
+}
+
+// Runs shorter than min_len pixels join the adjacent run closer in colour
+// (its group and colour win): texture specks stop being edges, and the number
+// of edges per row follows the scene at any resolution (min_len scales with
+// the width).
+void AbsorbShortRuns(int min_len, std::vector<SampledRow>* rows) {
+  if (min_len <= 1) return;
+  auto dist = [](const RowRun& a, const RowRun& b) {
+    double d = 0;
+    for (std::size_t c = 0; c < 3; ++c) d += std::abs(static_cast<double>(a.colour[c]) - b.colour[c]);
+    return d;
+  };
+  for (SampledRow& row : *rows) {
+    std::vector<RowRun>& runs = row.runs;
+    std::size_t w = 0;
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      RowRun r = runs[k];
+      const bool short_run = r.x1 - r.x0 < min_len;
+      const bool has_prev = w > 0, has_next = k + 1 < runs.size();
+      if (short_run && has_prev && (!has_next || dist(r, runs[w - 1]) <= dist(r, runs[k + 1]))) {
+        runs[w - 1].x1 = r.x1;  // the previous run absorbs it
+        runs[w - 1].right = r.right;
+        runs[w - 1].edge_census = r.edge_census;
+      } else if (short_run && has_next) {
+        runs[k + 1].x0 = r.x0;  // the next run absorbs it
+        runs[k + 1].left = r.left;
+      } else {
+        runs[w++] = r;
+      }
+      // Absorbing can join two runs of one group: merge them.
+      if (w >= 2 && runs[w - 1].segment == runs[w - 2].segment) {
+        runs[w - 2].x1 = runs[w - 1].x1;
+        runs[w - 2].right = runs[w - 1].right;
+        runs[w - 2].edge_census = runs[w - 1].edge_census;
+        --w;
+      }
+    }
+    runs.resize(w);
   }
 }
 
@@ -210,6 +252,9 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     rrows = ExtractSampledRows(rs, right, stride, first, iscale);
     RelabelRuns(lg.group_of, &lrows);
     RelabelRuns(GroupSmallSegments(rs, group_area).group_of, &rrows);
+    const int min_run = static_cast<int>(std::lround(o.min_run_fraction * width));
+    AbsorbShortRuns(min_run, &lrows);
+    AbsorbShortRuns(min_run, &rrows);
     if (o.normalise_colours) MatchColourStatistics(lrows, &rrows);
   }
   const auto t2 = Clock::now();

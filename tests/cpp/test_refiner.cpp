@@ -36,6 +36,14 @@ TEST(Census, RowEqualsPixelDefinitionOnAwkwardSizes) {
         for (int x = 0; x < w; ++x)
           ASSERT_EQ(row[static_cast<std::size_t>(x)], CensusPixelReference(grey, x, y, pat))
               << name << " " << w << "x" << h << " at " << x << "," << y;
+        if (pat.pairs.size() <= 32) {
+          std::vector<std::uint32_t> row32(static_cast<std::size_t>(w));
+          CensusRow32(rows.data(), w, pat, row32.data(), &scratch);
+          for (int x = 0; x < w; ++x) ASSERT_EQ(row32[static_cast<std::size_t>(x)], row[static_cast<std::size_t>(x)]);
+        } else {
+          std::vector<std::uint32_t> row32(static_cast<std::size_t>(w));
+          EXPECT_THROW(CensusRow32(rows.data(), w, pat, row32.data(), &scratch), InvalidArgument);
+        }
       }
     }
   }

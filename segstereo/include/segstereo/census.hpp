@@ -46,6 +46,11 @@ Image<std::uint16_t> ToGrey16(const ImageView& image);
 void CensusRow(const std::uint16_t* const* rows, int width, const CensusPattern& pattern, std::uint64_t* out,
                std::vector<std::uint16_t>* scratch);
 
+// The same for patterns of at most 32 comparisons, into 32-bit words (twice
+// the SIMD lanes of the 64-bit version).
+void CensusRow32(const std::uint16_t* const* rows, int width, const CensusPattern& pattern, std::uint32_t* out,
+                 std::vector<std::uint16_t>* scratch);
+
 // Oracle: one pixel's descriptor, straight from the definition.
 std::uint64_t CensusPixelReference(const Image<std::uint16_t>& grey, int x, int y, const CensusPattern& pattern);
 

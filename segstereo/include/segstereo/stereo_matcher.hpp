@@ -53,6 +53,11 @@ struct MatcherOptions {
   // (segment_groups.hpp) in both views; planes, graph and selection then work
   // on groups, and the edges between runs of one group are not matched.
   bool group_small = true;
+  // kScanline: on the sampled rows, runs shorter than this fraction of the
+  // width join their most similar neighbour run before the edge matching
+  // (texture specks are not edges; the edge count per row then does not grow
+  // with the resolution). [0, 0.1].
+  double min_run_fraction = 0.002;
   SegmentMatcherOptions matching;  // kDescriptor: hypotheses, filters, cost weights
   PlaneFitOptions plane;
   SegmentGraphOptions graph;
