@@ -21,3 +21,10 @@ add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -P ${PROJECT_SOURCE_DIR}/tests/consumer/run_consumer_test.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
+segstereo_add_test(test_io cpp/test_io.cpp)
+segstereo_add_test(test_calib cpp/test_calib.cpp)
+segstereo_add_test(test_evaluate cpp/test_evaluate.cpp)
+segstereo_add_test(test_sgbm cpp/test_sgbm.cpp)
+# test_sgbm checks that the OpenCV thread count is restored.
+target_link_libraries(test_sgbm PRIVATE ${OpenCV_LIBS})
+target_include_directories(test_sgbm SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
