@@ -1,7 +1,15 @@
 # The segstereo library: one stage per file (see DEVELOPERS.md for the map).
 set(SEGSTEREO_SOURCES
   src/image.cpp
+  src/synth.cpp
+  src/synth_layout.cpp
+  src/synth_reference.cpp
+  src/synth_texture.cpp
 )
+# Synthetic scenes are bit-identical on every machine only if no compiler
+# fuses a*b+c into an FMA on some targets and not on others.
+set_source_files_properties(src/synth.cpp src/synth_layout.cpp src/synth_reference.cpp src/synth_texture.cpp
+  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 add_library(segstereo ${SEGSTEREO_SOURCES})
 add_library(segstereo::segstereo ALIAS segstereo)

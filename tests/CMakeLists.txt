@@ -15,3 +15,4 @@ function(segstereo_add_test name)
 endfunction()
 
 segstereo_add_test(test_image cpp/test_image.cpp)
+segstereo_add_test(test_synth cpp/test_synth.cpp)
