@@ -13,6 +13,7 @@ import sys
 
 # Subcommand modules, in the order ``segstereo --help`` lists them.
 COMMANDS = [
+    "synth",
 ]
 
 

@@ -90,7 +90,7 @@ struct SynthOptions {
   // multiplied by weak_texture_contrast.
   double weak_texture_fraction = 0.15;
   // Contrast multiplier inside weakly textured patches, [0, 1].
-  double weak_texture_contrast = 0.1;
+  double weak_texture_contrast = 0.05;
   // Strength of the smooth colour variation within a surface, [0, 1] (0 =
   // one base colour per surface).
   double colour_variation = 0.2;
