@@ -17,7 +17,7 @@ namespace segstereo::synth_detail {
 
 // ---------------------------------------------------------------- random numbers
 
-inline std::uint64_t SplitMix64(std::uint64_t x) {
+constexpr std::uint64_t SplitMix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
   x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
   x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
@@ -124,11 +124,65 @@ struct NoiseLayer {
   // (a sign of the noise, see Texture::step_mix) goes from -1 to +1: set so
   // the step edge is about a pixel or two wide at every octave.
   float edge = 1.0f;
+  float inv_edge = 1.0f;  // 1 / edge: a division per octave showed in profiles
   std::uint32_t seed = 0;
 };
 
-// Gradient (Perlin) noise in about [-1, 1], zero mean.
-float GradientNoise(double u, double v, std::uint32_t seed);
+// Lattice hash of the gradient noise: a fixed permutation of 4096 entries
+// (Perlin's construction), built at compile time, so the noise repeats after
+// 4096 lattice cells (10,000 px at the finest default octave; the octaves'
+// different periods and rotations hide it). Table lookups in L1 are about
+// twice as fast as an integer hash per lattice corner, and the renderer
+// spends most of its time here.
+namespace noise_table {
+constexpr std::uint32_t kSize = 4096, kMask = kSize - 1;
+struct Table {
+  std::uint16_t p[2 * kSize];  // doubled so p[p[x] + y] needs no second mask
+};
+constexpr Table Make() {
+  Table t{};
+  for (std::uint32_t i = 0; i < kSize; ++i) t.p[i] = static_cast<std::uint16_t>(i);
+  std::uint64_t s = 0x5E65731E4E0153ull;  // fixed: the table is part of the scene model
+  for (std::uint32_t i = kSize - 1; i > 0; --i) {  // Fisher-Yates
+    s = SplitMix64(s);
+    const auto j = static_cast<std::uint32_t>(s % (i + 1));
+    const std::uint16_t tmp = t.p[i];
+    t.p[i] = t.p[j];
+    t.p[j] = tmp;
+  }
+  for (std::uint32_t i = 0; i < kSize; ++i) t.p[kSize + i] = t.p[i];
+  return t;
+}
+inline constexpr Table kPerm = Make();
+// Eight unit gradients at 22.5 + k*45 degrees: none along the axes, so the
+// noise has no preferred horizontal/vertical structure.
+constexpr float kGradX[8] = {0.92387953f, 0.38268343f, -0.38268343f, -0.92387953f,
+                             -0.92387953f, -0.38268343f, 0.38268343f, 0.92387953f};
+constexpr float kGradY[8] = {0.38268343f, 0.92387953f, 0.92387953f, 0.38268343f,
+                             -0.38268343f, -0.92387953f, -0.92387953f, -0.38268343f};
+inline float Grad(std::uint32_t h, float dx, float dy) { return kGradX[h & 7u] * dx + kGradY[h & 7u] * dy; }
+inline float Fade(float t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); }
+}  // namespace noise_table
+
+// Gradient (Perlin) noise in [-1, 1], zero mean. `seed` shifts the lattice
+// in the hash (12 bits per axis); layers also differ by their offsets.
+inline float GradientNoise(double u, double v, std::uint32_t seed) {
+  using namespace noise_table;
+  const double fu = std::floor(u), fv = std::floor(v);
+  const auto tx = static_cast<float>(u - fu), ty = static_cast<float>(v - fv);
+  const std::uint32_t x0 = (static_cast<std::uint32_t>(static_cast<std::int32_t>(fu)) + seed) & kMask;
+  const std::uint32_t y0 = (static_cast<std::uint32_t>(static_cast<std::int32_t>(fv)) + (seed >> 12)) & kMask;
+  const std::uint32_t x1 = (x0 + 1) & kMask, y1 = (y0 + 1) & kMask;
+  const std::uint32_t a0 = kPerm.p[x0], a1 = kPerm.p[x1];
+  const float n00 = Grad(kPerm.p[a0 + y0], tx, ty);
+  const float n10 = Grad(kPerm.p[a1 + y0], tx - 1.0f, ty);
+  const float n01 = Grad(kPerm.p[a0 + y1], tx, ty - 1.0f);
+  const float n11 = Grad(kPerm.p[a1 + y1], tx - 1.0f, ty - 1.0f);
+  const float sx = Fade(tx), sy = Fade(ty);
+  const float a = n00 + sx * (n10 - n00), b = n01 + sx * (n11 - n01);
+  // 2-D Perlin noise with unit gradients stays within +-sqrt(1/2).
+  return 1.41421356f * (a + sy * (b - a));
+}
 inline float EvalLayer(const NoiseLayer& l, double x, double y) {
   return GradientNoise(l.m00 * x + l.m01 * y + l.ox, l.m10 * x + l.m11 * y + l.oy, l.seed);
 }

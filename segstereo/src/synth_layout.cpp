@@ -281,6 +281,7 @@ Texture MakeTexture(const SynthOptions& o, double scale, std::uint64_t index, bo
     NoiseLayer l = MakeLayer(wl, base_angle + 2.39996322972865332 * static_cast<double>(k),
                              static_cast<float>(amp * norm), orng);
     l.edge = static_cast<float>(std::min(1.0, 0.5 * edge_px * 4.0 / wl));
+    l.inv_edge = 1.0f / l.edge;
     t.octaves.push_back(l);
   }
   return t;

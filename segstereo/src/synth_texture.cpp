@@ -6,52 +6,13 @@
 
 namespace segstereo::synth_detail {
 
-namespace {
-
-// 32-bit integer hash of a lattice point (a murmur3-style finaliser over a
-// multiply-xor combination): cheap and good enough for texture.
-inline std::uint32_t HashLattice(std::int32_t x, std::int32_t y, std::uint32_t seed) {
-  std::uint32_t h = seed ^ (static_cast<std::uint32_t>(x) * 0x8DA6B343u) ^ (static_cast<std::uint32_t>(y) * 0xD8163841u);
-  h ^= h >> 16;
-  h *= 0x7FEB352Du;
-  h ^= h >> 15;
-  h *= 0x846CA68Bu;
-  h ^= h >> 16;
-  return h;
-}
-
-// Eight unit gradients at 22.5 + k*45 degrees: none along the axes, so the
-// noise has no preferred horizontal/vertical structure.
-constexpr float kGradX[8] = {0.92387953f, 0.38268343f, -0.38268343f, -0.92387953f,
-                             -0.92387953f, -0.38268343f, 0.38268343f, 0.92387953f};
-constexpr float kGradY[8] = {0.38268343f, 0.92387953f, 0.92387953f, 0.38268343f,
-                             -0.38268343f, -0.92387953f, -0.92387953f, -0.38268343f};
-
-inline float Grad(std::uint32_t h, float dx, float dy) { return kGradX[h & 7u] * dx + kGradY[h & 7u] * dy; }
-inline float Fade(float t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); }
-
-}  // namespace
-
-float GradientNoise(double u, double v, std::uint32_t seed) {
-  const double fu = std::floor(u), fv = std::floor(v);
-  const auto iu = static_cast<std::int32_t>(fu), iv = static_cast<std::int32_t>(fv);
-  const auto tx = static_cast<float>(u - fu), ty = static_cast<float>(v - fv);
-  const float n00 = Grad(HashLattice(iu, iv, seed), tx, ty);
-  const float n10 = Grad(HashLattice(iu + 1, iv, seed), tx - 1.0f, ty);
-  const float n01 = Grad(HashLattice(iu, iv + 1, seed), tx, ty - 1.0f);
-  const float n11 = Grad(HashLattice(iu + 1, iv + 1, seed), tx - 1.0f, ty - 1.0f);
-  const float sx = Fade(tx), sy = Fade(ty);
-  const float a = n00 + sx * (n10 - n00), b = n01 + sx * (n11 - n01);
-  // 2-D Perlin noise with unit gradients stays within +-sqrt(1/2).
-  return 1.41421356f * (a + sy * (b - a));
-}
-
 double WeakField::WeakAt(double x, double y) const {
   if (threshold == -HUGE_VAL) return 0.0;
   if (threshold == HUGE_VAL) return 1.0;
   // The field spans about +-1.5 over a few tenths of the image: a 0.1 band
   // makes a soft patch border of a few percent of the image size.
-  return 1.0 - SmoothStep(threshold - 0.05, threshold + 0.05, Value(x, y));
+  const double t = std::min(1.0, std::max(0.0, (Value(x, y) - (threshold - 0.05)) * 10.0));
+  return 1.0 - t * t * (3.0 - 2.0 * t);  // SmoothStep(threshold - 0.05, threshold + 0.05, value)
 }
 
 void Shade(const Layout& layout, const Surface& s, double x, double y, float rgb[3]) {
@@ -60,7 +21,8 @@ void Shade(const Layout& layout, const Surface& s, double x, double y, float rgb
   for (const NoiseLayer& l : t.octaves) {
     const float n = EvalLayer(l, x, y);
     smooth += l.amplitude * n;
-    const float u = std::clamp(n / l.edge, -1.0f, 1.0f);
+    // min/max rather than std::clamp: compiles to branch-free minss/maxss.
+    const float u = std::min(1.0f, std::max(-1.0f, n * l.inv_edge));
     step += l.amplitude * (u * (1.5f - 0.5f * u * u));  // smooth step from -1 to 1
   }
   // The step octaves are +-1 almost everywhere, the smooth ones about +-0.4:
