@@ -100,9 +100,10 @@ def make_calib(width: int, height: int, ndisp: int, gt: np.ndarray | None = None
     f = FOCAL_PER_WIDTH * width
     cx, cy = (width - 1) / 2.0, (height - 1) / 2.0  # pixel centres are at integers
     cam = np.array([[f, 0.0, cx], [0.0, f, cy], [0.0, 0.0, 1.0]])
-    finite = gt[np.isfinite(gt)] if gt is not None else np.zeros(0, np.float32)
-    vmin = int(math.floor(float(finite.min()))) if finite.size else 0
-    vmax = int(math.ceil(float(finite.max()))) if finite.size else int(ndisp)
+    # gt is finite everywhere (see SynthScene.gt); Middlebury's vmin/vmax are
+    # tight integer bounds on it.
+    vmin = int(math.floor(float(gt.min()))) if gt is not None else 0
+    vmax = int(math.ceil(float(gt.max()))) if gt is not None else int(ndisp)
     return {
         "cam0": cam,
         "cam1": cam.copy(),

@@ -64,9 +64,9 @@ void WritePixel(const Layout& layout, int view, int x, int y, const float rgb[3]
     double val = v[c];
     if (view == 1) val = layout.right_gain * val + layout.right_bias;
     if (layout.noise_sigma > 0.0) {
-      // Irwin-Hall sum of four uniforms, scaled to unit variance: a Gaussian
-      // to within 0.5% in the bulk (tails end at +-3.46 sigma), integer
-      // arithmetic only.
+      // Irwin-Hall sum of four uniforms, scaled to unit variance: close to a
+      // Gaussian (kurtosis 2.7 instead of 3, tails end at +-3.46 sigma) from
+      // one 64-bit hash, no libm.
       const std::uint64_t h = SplitMix64(layout.noise_seed ^ (pixel + static_cast<std::uint64_t>(c)));
       const double s = static_cast<double>(h & 0xFFFFu) + static_cast<double>((h >> 16) & 0xFFFFu) +
                        static_cast<double>((h >> 32) & 0xFFFFu) + static_cast<double>(h >> 48);

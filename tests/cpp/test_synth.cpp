@@ -304,6 +304,7 @@ TEST(Synth, GroundTruthVerifiedByWarping) {
                              std::to_string(good.mad) + " +1 " + std::to_string(plus1.mad) + " *1.05 " +
                              std::to_string(scaled.mad) + " -d " + std::to_string(flipped.mad) + " +0.5 " +
                              std::to_string(half.mad);
+    RecordProperty(tight ? "tight" : "default", what);  // the numbers docs/SYNTH.md quotes
     ASSERT_GT(good.n, 320 * 240 / 2);
     EXPECT_LT(good.mad, tol) << what;
     EXPECT_GT(flipped.mad, 4.0 * tol) << "wrong sign not detected; " << what;

@@ -35,8 +35,9 @@
 namespace segstereo {
 
 struct SynthOptions {
-  // Image size in pixels. Each at least kMinSize (16); no upper cap (memory
-  // is about 30 bytes per pixel for all outputs).
+  // Image size in pixels. Each at least kMinSize (16): below it the scene
+  // model has no room for objects, texture octaves or a disparity range. No
+  // upper cap; the outputs take 24 bytes per pixel (RGB), 600 MB at 25 MP.
   int width = 640;
   int height = 480;
   // Seeds the layout, the textures and the sensor noise. Any value.
