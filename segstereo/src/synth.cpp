@@ -30,14 +30,14 @@ struct Piece {
 };
 
 struct LineScratch {
-  struct Entry {
-    double x0, x1;
+  struct Event {
+    double x;
     int surface;
+    bool start;  // the surface's interval starts (true) or ends (false) at x
   };
   std::vector<Interval> intervals;
-  std::vector<Entry> entries;
-  std::vector<double> events;
-  std::vector<int> cover;
+  std::vector<Event> events;
+  std::vector<int> cover;    // surfaces covering the current elementary segment
   std::vector<double> p, q;  // per surface: d = p*x + q along the line
 };
 
@@ -45,8 +45,8 @@ struct LineScratch {
 // [lo, hi]. The first piece starts at lo.
 void BuildLine(const Layout& L, int view, double y, double lo, double hi, LineScratch& sc, std::vector<Piece>& out) {
   out.clear();
-  sc.entries.clear();
   sc.events.clear();
+  sc.cover.clear();
   const int n = static_cast<int>(L.surfaces.size());
   sc.p.resize(static_cast<std::size_t>(n));
   sc.q.resize(static_cast<std::size_t>(n));
@@ -63,7 +63,8 @@ void BuildLine(const Layout& L, int view, double y, double lo, double hi, LineSc
       sc.q[static_cast<std::size_t>(s)] = (pl.b * y + pl.c) / (1.0 - pl.a);
     }
     if (shape.kind == ShapeKind::kEverything) {
-      sc.entries.push_back({lo, hi, s});
+      sc.events.push_back({lo, s, true});
+      sc.events.push_back({hi, s, false});
       continue;
     }
     sc.intervals.clear();
@@ -80,27 +81,35 @@ void BuildLine(const Layout& L, int view, double y, double lo, double hi, LineSc
         x1 = std::min(hi, x1 - pl.At(x1, y));
       }
       if (x0 < x1) {
-        sc.entries.push_back({x0, x1, s});
-        if (x0 > lo) sc.events.push_back(x0);
-        if (x1 < hi) sc.events.push_back(x1);
+        sc.events.push_back({x0, s, true});
+        sc.events.push_back({x1, s, false});
       }
     }
   }
-  sc.events.push_back(lo);
-  sc.events.push_back(hi);
-  std::sort(sc.events.begin(), sc.events.end());
-  sc.events.erase(std::unique(sc.events.begin(), sc.events.end()), sc.events.end());
+  // Sweep the interval ends left to right, keeping the covering set: with
+  // many objects this stays O(E log E + E * overlap) instead of testing every
+  // interval for every elementary segment. Ties in x need no order: all
+  // events at one x are applied before the segment starting there is solved.
+  std::sort(sc.events.begin(), sc.events.end(),
+            [](const LineScratch::Event& a, const LineScratch::Event& b) { return a.x < b.x; });
 
   auto push = [&out](double x, int s) {
     if (out.empty() || out.back().surface != s) out.push_back({x, s});
   };
-  for (std::size_t k = 0; k + 1 < sc.events.size(); ++k) {
-    const double e0 = sc.events[k], e1 = sc.events[k + 1];
-    // The set of surfaces covering (e0, e1) is constant: read it at the middle.
-    const double mid = 0.5 * (e0 + e1);
-    sc.cover.clear();
-    for (const auto& e : sc.entries)
-      if (e.x0 <= mid && mid < e.x1) sc.cover.push_back(e.surface);
+  for (std::size_t k = 0; k < sc.events.size();) {
+    const double e0 = sc.events[k].x;
+    for (; k < sc.events.size() && sc.events[k].x == e0; ++k) {
+      const LineScratch::Event& e = sc.events[k];
+      if (e.start) {
+        sc.cover.push_back(e.surface);
+      } else {
+        // A surface's intervals on one line are disjoint, so it is in the set once.
+        const auto it = std::find(sc.cover.begin(), sc.cover.end(), e.surface);
+        if (it != sc.cover.end()) sc.cover.erase(it);
+      }
+    }
+    if (k == sc.events.size() || e0 >= hi) break;  // nothing right of the last end
+    const double e1 = sc.events[k].x;
     if (sc.cover.empty()) continue;  // cannot happen: the background covers [lo, hi]
     // Winner just right of e0: largest d, then steepest rise, then last index.
     int cur = sc.cover[0];
@@ -122,7 +131,10 @@ void BuildLine(const Layout& L, int view, double y, double lo, double hi, LineSc
       for (int s : sc.cover) {
         if (!(sc.p[s] > sc.p[cur])) continue;
         const double xc = (sc.q[cur] - sc.q[s]) / (sc.p[s] - sc.p[cur]);
-        if (xc > x && (xc < next_x || (xc == next_x && next >= 0 && sc.p[s] > sc.p[next]))) {
+        // Ties: steeper first, then the later index, so the result does not
+        // depend on the order of the covering set.
+        if (xc > x && (xc < next_x || (xc == next_x && next >= 0 &&
+                                       (sc.p[s] > sc.p[next] || (sc.p[s] == sc.p[next] && s > next))))) {
           next = s;
           next_x = xc;
         }

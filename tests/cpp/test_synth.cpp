@@ -50,6 +50,7 @@ TEST(Synth, MatchesReferenceBitForBit) {
       {16, 16, 1, 4, 3, 12, 1, 0.2, 1.5},   {17, 23, 2, 3, 1, 8, 2, 0.5, 0.0},
       {65, 97, 3, 1, 3, 20, 3, 0.5, 2.0},   {97, 65, 4, 2, 3, 30, 1, 0.5, 1.0},
       {64, 64, 5, 5, 1, 40, 2, 0.5, 0.0},   {80, 31, 6, 4, 3, 12, 4, 0.0, 1.5},
+      {48, 36, 7, 2, 3, 200, 2, 0.5, 1.0},  // deep overlaps: the covering-set sweep
   };
   for (const Case& c : cases) {
     SynthOptions o = Small(c.w, c.h, c.seed);
