@@ -5,8 +5,10 @@ at several sizes; prints a Markdown table for docs/SYNTH.md.
     PYTHONPATH=build/dev/python python3 benchmarks/bench_synth.py [--repeats 5] [--threads 0 1]
 
 Median of --repeats runs per size and thread count, after one warm-up run at
-the smallest size. Default options (RGB, 12 objects, noise 1.5, 4x4 edge
-anti-aliasing), seed 1.
+the smallest size: wall time, and the process CPU time (all threads), which
+is much less disturbed when other jobs share the machine. The load average
+before and after is printed: numbers taken under load are not comparable.
+Default options (RGB, 12 objects, noise 1.5, 4x4 edge anti-aliasing), seed 1.
 """
 
 from __future__ import annotations
@@ -41,26 +43,25 @@ def main() -> None:
     args = ap.parse_args()
 
     print(f"machine: {cpu_name()}, {os.cpu_count()} logical cores, Python {platform.python_version()}")
+    print(f"load average before: {os.getloadavg()[0]:.2f}")
     synth.scene(*SIZES["0.35"], seed=1)  # warm-up: page faults of the first large allocations, imports
-    header = "| MP | size | " + " | ".join(f"threads={t} (s)" for t in args.threads) + " | MP/s (first) |"
+    header = "| MP | size | " + " | ".join(f"threads={t}: wall (s) | CPU (s)" for t in args.threads) + " |"
     print(header)
     print("|" + "---|" * (header.count("|") - 1))
     for key in args.sizes:
         w, h = SIZES[key]
         cells = []
-        first = None
         for t in args.threads:
-            times = []
+            wall, cpu = [], []
             for _ in range(args.repeats):
-                t0 = time.perf_counter()
+                c0, t0 = time.process_time(), time.perf_counter()
                 s = synth.scene(w, h, seed=1, threads=t)
-                times.append(time.perf_counter() - t0)
+                wall.append(time.perf_counter() - t0)
+                cpu.append(time.process_time() - c0)
                 del s
-            med = statistics.median(times)
-            first = med if first is None else first
-            cells.append(f"{med:.2f}")
-        print(f"| {w * h / 1e6:.2f} | {w}x{h} | " + " | ".join(cells) + f" | {w * h / 1e6 / first:.1f} |", flush=True)
-
+            cells.append(f"{statistics.median(wall):.2f} | {statistics.median(cpu):.2f}")
+        print(f"| {w * h / 1e6:.2f} | {w}x{h} | " + " | ".join(cells) + " |", flush=True)
+    print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 if __name__ == "__main__":
     main()
