@@ -14,6 +14,7 @@ import sys
 # Subcommand modules, in the order ``segstereo --help`` lists them.
 COMMANDS = [
     "eval",
+    "synth",
 ]
 
 
