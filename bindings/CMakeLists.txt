@@ -18,9 +18,6 @@ python_add_library(_core MODULE WITH_SOABI
 )
 target_link_libraries(_core PRIVATE segstereo::segstereo pybind11::headers)
 target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-# synth.cpp's private PNG writer uses OpenCV's codecs.
-target_link_libraries(_core PRIVATE ${OpenCV_LIBS})
-target_include_directories(_core SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 if(TARGET segstereo_hdl)
   target_link_libraries(_core PRIVATE segstereo_hdl)
 endif()

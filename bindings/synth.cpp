@@ -1,6 +1,4 @@
-// Bindings of synth.hpp: SynthOptions, the renderer, and private minimal PNG /
-// PFM writers for the `segstereo synth` command until the public I/O module
-// (io.hpp) is bound; they are underscore names so nothing depends on them.
+// Bindings of synth.hpp: SynthOptions and the renderer.
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -8,10 +6,6 @@
 #include <fstream>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "numpy_convert.hpp"
 #include "segstereo/synth.hpp"
@@ -60,54 +54,6 @@ py::dict SceneToDict(SynthScene&& scene) {
   return d;
 }
 
-// PNG through OpenCV (RGB in, BGR for OpenCV). uint8 or uint16, 1 or 3 channels.
-void WritePngPrivate(const std::string& path, const py::handle& array) {
-  ArrayImage img = ToInputImage(array, "image");
-  const ImageView& v = img.view;
-  if (v.channels != 1 && v.channels != 3)
-    throw TypeMismatch("image: " + std::to_string(v.channels) + " channels; allowed: 1 or 3");
-  const int depth = v.type == PixelType::kU8 ? CV_8U : CV_16U;
-  cv::Mat mat(v.height, v.width, CV_MAKETYPE(depth, v.channels));
-  const std::size_t row_bytes = static_cast<std::size_t>(v.width) * v.channels * BytesPerSample(v.type);
-  for (int y = 0; y < v.height; ++y) std::memcpy(mat.ptr(y), v.data + static_cast<std::ptrdiff_t>(y) * v.stride, row_bytes);
-  if (v.channels == 3) cv::cvtColor(mat, mat, cv::COLOR_RGB2BGR);
-  bool ok = false;
-  {
-    py::gil_scoped_release release;
-    try {
-      ok = cv::imwrite(path, mat);
-    } catch (const cv::Exception& e) {
-      throw IoError(path + ": cannot write PNG: " + e.what());
-    }
-  }
-  if (!ok) throw IoError(path + ": cannot write PNG (OpenCV imwrite failed)");
-}
-
-// Middlebury PFM: "Pf", width height, scale -1.0 (little-endian), rows bottom to top.
-void WritePfmPrivate(const std::string& path, const py::handle& array) {
-  ArrayImage img = ToImageView(array, "disparity", true);
-  const ImageView& v = img.view;
-  if (v.type != PixelType::kF32 || v.channels != 1)
-    throw TypeMismatch("disparity: expected a 2-D float32 array, got " + v.Describe());
-  std::vector<char> bytes;
-  const std::string header = "Pf\n" + std::to_string(v.width) + " " + std::to_string(v.height) + "\n-1.0\n";
-  bytes.insert(bytes.end(), header.begin(), header.end());
-  bytes.reserve(header.size() + v.pixel_count() * 4);
-  for (int y = v.height - 1; y >= 0; --y) {
-    const float* row = v.row<float>(y);
-    for (int x = 0; x < v.width; ++x) {
-      std::uint32_t u;
-      std::memcpy(&u, &row[x], 4);
-      // Little-endian whatever the host's byte order.
-      for (int k = 0; k < 4; ++k) bytes.push_back(static_cast<char>((u >> (8 * k)) & 0xFFu));
-    }
-  }
-  py::gil_scoped_release release;
-  std::ofstream f(path, std::ios::binary);
-  if (!f) throw IoError(path + ": cannot open for writing");
-  f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  if (!f) throw IoError(path + ": write failed");
-}
 
 }  // namespace
 
@@ -156,10 +102,6 @@ void BindSynth(py::module_& m) {
         return SceneToDict(std::move(scene));
       },
       py::arg("options"), "Renders a synthetic scene; returns a dict of arrays (see segstereo.synth.scene).");
-  m.def("_synth_write_png", &WritePngPrivate, py::arg("path"), py::arg("array"),
-        "Private PNG writer (until segstereo.write_image lands).");
-  m.def("_synth_write_pfm", &WritePfmPrivate, py::arg("path"), py::arg("array"),
-        "Private Middlebury PFM writer (until segstereo.write_pfm lands).");
 }
 
 }  // namespace segstereo::py_bind

@@ -143,33 +143,6 @@ def scene(width: int, height: int, seed: int = 0, **options: Any) -> SynthScene:
 
 
 # ---------------------------------------------------------------- writing
-# The public writers (segstereo.write_image / write_pfm / write_calib) come
-# from the I/O module; until they exist these private fallbacks are used.
-
-
-def _format_calib_value(v: Any) -> str:
-    if isinstance(v, np.ndarray):
-        return "[" + "; ".join(" ".join(_format_calib_value(x) for x in row) for row in v) + "]"
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    return format(float(v), ".10g")
-
-
-def _write_calib(path: str, calib: dict) -> None:
-    with open(path, "w", encoding="ascii") as f:
-        for key, value in calib.items():
-            f.write(f"{key}={_format_calib_value(value)}\n")
-
-
-def _writers():
-    import segstereo
-
-    return (
-        getattr(segstereo, "write_image", None) or _core._synth_write_png,
-        getattr(segstereo, "write_pfm", None) or _core._synth_write_pfm,
-        getattr(segstereo, "write_calib", None) or _write_calib,
-    )
-
 
 # File names of the Middlebury 2014 layout.
 MIDDLEBURY_FILES = ("im0.png", "im1.png", "disp0GT.pfm", "mask0nocc.png", "calib.txt")
@@ -179,7 +152,8 @@ def write_middlebury(s: SynthScene, directory: str | os.PathLike, right_gt: bool
     """Writes a scene in the Middlebury 2014 layout: im0.png, im1.png,
     disp0GT.pfm, mask0nocc.png (255 visible, 128 occluded), calib.txt; with
     right_gt also disp1GT.pfm and mask1nocc.png. Returns the paths written."""
-    write_image, write_pfm, write_calib = _writers()
+    from .io import write_calib, write_image, write_pfm
+
     os.makedirs(directory, exist_ok=True)
     p = {name: os.path.join(os.fspath(directory), name) for name in MIDDLEBURY_FILES}
     write_image(p["im0.png"], s.left)

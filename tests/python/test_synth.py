@@ -283,21 +283,3 @@ def test_cli_bad_option_is_one_line_error(tmp_path, capsys):
     assert not (tmp_path / "x").exists()
 
 
-def test_private_writers_reject_bad_input(tmp_path):
-    # Fallbacks until the public I/O functions land; their errors are typed too.
-    with pytest.raises(TypeError, match="float32"):
-        _core._synth_write_pfm(str(tmp_path / "a.pfm"), np.zeros((4, 4), np.int32))
-    with pytest.raises(TypeError):
-        _core._synth_write_png(str(tmp_path / "a.png"), np.zeros((4, 4), np.float32))
-    with pytest.raises(OSError):
-        _core._synth_write_pfm(str(tmp_path / "no" / "dir" / "a.pfm"), np.zeros((4, 4), np.float32))
-    with pytest.raises(OSError):
-        _core._synth_write_png(str(tmp_path / "no" / "dir" / "a.png"), np.zeros((4, 4), np.uint8))
-
-
-def test_private_pfm_writer_handles_strided_views(tmp_path):
-    a = np.arange(60, dtype=np.float32).reshape(6, 10)
-    view = a[::-2, 1::3]  # negative row stride, non-contiguous columns
-    _core._synth_write_pfm(str(tmp_path / "v.pfm"), view)
-    back, _, _ = read_pfm(str(tmp_path / "v.pfm"))
-    assert np.array_equal(back, view)
