@@ -21,7 +21,15 @@ set(SEGSTEREO_SOURCES
   src/calib.cpp
   src/evaluate.cpp
   src/sgbm.cpp
+  src/synth.cpp
+  src/synth_layout.cpp
+  src/synth_reference.cpp
+  src/synth_texture.cpp
 )
+# Synthetic scenes are bit-identical on every machine only if no compiler
+# fuses a*b+c into an FMA on some targets and not on others.
+set_source_files_properties(src/synth.cpp src/synth_layout.cpp src/synth_reference.cpp src/synth_texture.cpp
+  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 add_library(segstereo ${SEGSTEREO_SOURCES})
 add_library(segstereo::segstereo ALIAS segstereo)

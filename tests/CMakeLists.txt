@@ -38,3 +38,4 @@ segstereo_add_test(test_sgbm cpp/test_sgbm.cpp)
 # test_sgbm checks that the OpenCV thread count is restored.
 target_link_libraries(test_sgbm PRIVATE ${OpenCV_LIBS})
 target_include_directories(test_sgbm SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+segstereo_add_test(test_synth cpp/test_synth.cpp)
