@@ -103,7 +103,14 @@ void BindMatch(py::module_& m) {
       .def_readwrite("refine_area", &PlaneSelectorOptions::refine_area)
       .def_readwrite("refine_step", &PlaneSelectorOptions::refine_step)
       .def_readwrite("refine_min_step", &PlaneSelectorOptions::refine_min_step)
+      .def_readwrite("refine_margin", &PlaneSelectorOptions::refine_margin)
       .def("check", &PlaneSelectorOptions::Check);
+  py::class_<PlaneSmoothingOptions>(m, "PlaneSmoothingOptions", "Plane smoothing on the segment graph (plane_smoothing.hpp).")
+      .def(py::init<>())
+      .def_readwrite("smooth_passes", &PlaneSmoothingOptions::passes)
+      .def_readwrite("agreement", &PlaneSmoothingOptions::agreement)
+      .def_readwrite("neighbour_weight", &PlaneSmoothingOptions::neighbour_weight)
+      .def("check", &PlaneSmoothingOptions::Check);
   py::class_<RefinerOptions>(m, "RefinerOptions", "Census refinement options (refiner.hpp).")
       .def(py::init<>())
       .def_readwrite("radius", &RefinerOptions::radius)
@@ -129,6 +136,7 @@ void BindMatch(py::module_& m) {
       .def_readwrite("consistency", &SegmentPlaneOptions::consistency)
       .def_readwrite("run_slant_allowance", &SegmentPlaneOptions::slant_allowance)
       .def_readwrite("single_weight", &SegmentPlaneOptions::single_weight)
+      .def_readwrite("contrast_scale", &SegmentPlaneOptions::contrast_scale)
       .def_readwrite("min_inliers", &SegmentPlaneOptions::min_inliers)
       .def_readwrite("min_inlier_ratio", &SegmentPlaneOptions::min_inlier_ratio)
       .def("check", &SegmentPlaneOptions::Check);
@@ -151,6 +159,7 @@ void BindMatch(py::module_& m) {
       .def_readwrite("plane", &MatcherOptions::plane)
       .def_readwrite("graph", &MatcherOptions::graph)
       .def_readwrite("selection", &MatcherOptions::selection)
+      .def_readwrite("smoothing", &MatcherOptions::smoothing)
       .def_readwrite("refine", &MatcherOptions::refine)
       .def_readwrite("refinement", &MatcherOptions::refinement)
       .def_readwrite("min_segment_fraction", &MatcherOptions::min_segment_fraction)

@@ -12,6 +12,7 @@ set(SEGSTEREO_SOURCES
   src/segment_planes.cpp
   src/segment_groups.cpp
   src/plane_selector.cpp
+  src/plane_smoothing.cpp
   src/stereo_matcher.cpp
   src/line_filter.cpp
   src/segment_edges.cpp

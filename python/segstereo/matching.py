@@ -12,7 +12,7 @@ from . import _core
 
 # Sub-option structs of MatcherOptions, searched in this order for a flat
 # keyword name (names are unique across them; checked below).
-_GROUPS = ("segmenter", "scanline", "segment_planes", "matching", "plane", "graph", "selection", "refine")
+_GROUPS = ("segmenter", "scanline", "segment_planes", "matching", "plane", "graph", "selection", "smoothing", "refine")
 
 
 def _fields(obj: Any) -> set[str]:

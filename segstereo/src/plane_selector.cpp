@@ -16,6 +16,8 @@ void PlaneSelectorOptions::Check() const {
   if (!(outside_cost >= 0 && outside_cost <= 1))
     throw InvalidArgument("PlaneSelectorOptions.outside_cost must be in [0, 1]");
   if (!(max_disparity >= min_disparity)) throw InvalidArgument("PlaneSelectorOptions: max_disparity < min_disparity");
+  if (!(refine_margin >= 0 && refine_margin < 1))
+    throw InvalidArgument("PlaneSelectorOptions.refine_margin must be in [0, 1)");
   if (!(refine_step > 0)) throw InvalidArgument("PlaneSelectorOptions.refine_step must be > 0");
   if (!(refine_min_step > 0 && refine_min_step <= refine_step))
     throw InvalidArgument("PlaneSelectorOptions.refine_min_step must be in (0, refine_step]");
@@ -28,9 +30,8 @@ void PlaneSelectorOptions::Check() const {
 namespace {
 
 // Whole-view census (32-bit words).
-std::vector<std::uint32_t> CensusImage(const ImageView& view, const CensusPattern& pattern) {
-  const Image<std::uint16_t> grey = ToGrey16(view);
-  const int w = view.width, h = view.height, ry = pattern.radius_y();
+std::vector<std::uint32_t> CensusImage(const Image<std::uint16_t>& grey, const CensusPattern& pattern) {
+  const int w = grey.width(), h = grey.height(), ry = pattern.radius_y();
   std::vector<std::uint32_t> out(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
   std::vector<std::uint16_t> scratch;
   std::vector<const std::uint16_t*> rows(static_cast<std::size_t>(2 * ry + 1));
@@ -67,7 +68,8 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
   }
   const CensusPattern pattern = NamedCensus(o.pattern);
   const int bits = static_cast<int>(pattern.pairs.size());
-  const std::vector<std::uint32_t> cl = CensusImage(left, pattern), cr = CensusImage(right, pattern);
+  const std::vector<std::uint32_t> cl = CensusImage(ToGrey16(left), pattern);
+  const std::vector<std::uint32_t> cr = CensusImage(ToGrey16(right), pattern);
   const int w = left.width;
 
   // Samples per unit, evenly through its pixels (its members' spans in order):
@@ -101,6 +103,10 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
     first[i + 1] = samples.size();
   }
   const double outside = o.outside_cost * bits;
+  // Cost of unit i under plane p: mean census Hamming distance over its
+  // samples (robust to lighting), interpolated linearly between the two
+  // integer disparities around each sample's (which favours integers: fine
+  // to choose between planes, not to place them to a fraction of a pixel).
   auto cost = [&](std::size_t i, const Plane& p) {
     double c = 0;
     for (std::size_t k = first[i]; k < first[i + 1]; ++k) {
@@ -175,7 +181,7 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
                 q.fronto = false;
               }
               const double c = cost(i, q);
-              if (c < own[i] - 1e-9) {
+              if (c < own[i] * (1.0 - o.refine_margin) - 1e-9) {
                 pl[i] = q;
                 own[i] = c;
                 changed[i] = true;

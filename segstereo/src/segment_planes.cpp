@@ -13,6 +13,7 @@ void SegmentPlaneOptions::Check() const {
   if (!(slant_allowance >= 0)) throw InvalidArgument("SegmentPlaneOptions.slant_allowance must be >= 0");
   if (!(single_weight > 0 && single_weight <= 1))
     throw InvalidArgument("SegmentPlaneOptions.single_weight must be in (0, 1]");
+  if (!(contrast_scale >= 0)) throw InvalidArgument("SegmentPlaneOptions.contrast_scale must be >= 0");
   if (min_inliers < 1) throw InvalidArgument("SegmentPlaneOptions.min_inliers must be >= 1");
   if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1))
     throw InvalidArgument("SegmentPlaneOptions.min_inlier_ratio must be in [0, 1]");
@@ -48,20 +49,32 @@ SegmentPlanes FitSegmentPlanes(const std::vector<SampledRow>& left_rows,
       auto& out = pts[static_cast<std::size_t>(run.segment)];
       const bool ha = !std::isnan(da), hb = !std::isnan(db);
       const double y = row.y;
+      // Edges of low contrast are placed less precisely (noise moves the
+      // crossing): weight c^2 / (c^2 + c0^2) by the colour step across them.
+      auto contrast_weight = [&](std::size_t a, std::size_t b) {
+        if (o.contrast_scale <= 0) return 1.0;
+        double c = 0;
+        for (std::size_t ch = 0; ch < 3; ++ch)
+          c += std::abs(static_cast<double>(row.runs[a].colour[ch]) - row.runs[b].colour[ch]);
+        c /= 3;
+        return c * c / (c * c + o.contrast_scale * o.contrast_scale);
+      };
+      const double wa = k > 0 ? contrast_weight(k - 1, k) : 0.0;
+      const double wb = k + 1 < n ? contrast_weight(k, k + 1) : 0.0;
       if (ha && hb) {
         const double len = run.right - run.left;
         if (std::abs(da - db) <= o.consistency + o.slant_allowance * len) {
-          out.push_back({run.left, y, da, 1.0});
-          out.push_back({run.right, y, db, 1.0});
+          out.push_back({run.left, y, da, wa});
+          out.push_back({run.right, y, db, wb});
         } else if (da < db) {
-          out.push_back({run.left, y, da, o.single_weight});
+          out.push_back({run.left, y, da, o.single_weight * wa});
         } else {
-          out.push_back({run.right, y, db, o.single_weight});
+          out.push_back({run.right, y, db, o.single_weight * wb});
         }
       } else if (ha) {
-        out.push_back({run.left, y, da, o.single_weight});
+        out.push_back({run.left, y, da, o.single_weight * wa});
       } else if (hb) {
-        out.push_back({run.right, y, db, o.single_weight});
+        out.push_back({run.right, y, db, o.single_weight * wb});
       }
     }
   }
@@ -69,6 +82,10 @@ SegmentPlanes FitSegmentPlanes(const std::vector<SampledRow>& left_rows,
   res.planes.resize(segment_count);
   res.reliable.assign(segment_count, false);
   res.points.assign(segment_count, 0);
+  res.point_begin.assign(segment_count + 1, 0);
+  for (std::size_t i = 0; i < segment_count; ++i) res.point_begin[i + 1] = res.point_begin[i] + pts[i].size();
+  res.point_data.reserve(res.point_begin[segment_count]);
+  for (const auto& p : pts) res.point_data.insert(res.point_data.end(), p.begin(), p.end());
   for (std::size_t i = 0; i < segment_count; ++i) {
     const auto& p = pts[i];
     res.points[i] = static_cast<std::int32_t>(p.size());

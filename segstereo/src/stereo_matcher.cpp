@@ -44,6 +44,7 @@ void MatcherOptions::Check() const {
   plane.Check();
   graph.Check();
   selection.Check();
+  smoothing.Check();
   refine.Check();
 }
 
@@ -242,6 +243,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   const double iscale = IntensityScale(left, so);
   const std::size_t nu = lg.groups.size();
   UnitPlanes up{std::vector<Plane>(nu), std::vector<bool>(nu, false)};
+  SegmentPlanes support;  // kScanline: edge points per unit
   std::vector<SegmentMatch> matches;
   MatchStats mstats;
   std::vector<SampledRow> lrows, rrows;
@@ -266,12 +268,12 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     sco.max_disparity = o.max_disparity;
     ScanlineStats sst;
     const auto edge_matches = MatchScanlines(lrows, rrows, sco, &sst);
-    SegmentPlanes sp = FitSegmentPlanes(lrows, edge_matches, nu, o.segment_planes, o.plane);
-    up.planes = std::move(sp.planes);
-    up.reliable = std::move(sp.reliable);
+    support = FitSegmentPlanes(lrows, edge_matches, nu, o.segment_planes, o.plane);
+    up.planes = support.planes;
+    up.reliable = support.reliable;
     mstats.pairs_evaluated = sst.cells;
     for (std::size_t g = 0; g < nu; ++g) {
-      if (sp.points[g] > 0) ++mstats.matched;
+      if (support.points[g] > 0) ++mstats.matched;
       if (!lg.groups[g].small) ++mstats.matchable;
     }
   } else {
@@ -309,6 +311,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     pso.max_disparity = std::isfinite(o.max_disparity) ? o.max_disparity : 1e30;
     SelectPlanes(left, right, ls, &lg, graph, up.reliable, pso, &fill.planes);
   }
+  if (scanline && o.smoothing.passes > 0) SmoothPlanes(lg.groups, graph, support, o.smoothing, o.plane, &fill.planes);
   const auto t5 = Clock::now();
 
   // 5. Dense disparity (each segment painted with its group's plane).

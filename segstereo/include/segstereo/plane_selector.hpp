@@ -41,6 +41,9 @@ struct PlaneSelectorOptions {
   std::int64_t refine_area = 64;
   double refine_step = 2.0;     // > 0, pixels
   double refine_min_step = 0.25;  // (0, refine_step]
+  // A perturbation is kept only if it lowers the cost by this fraction (the
+  // samples are few: without a margin the search fits their noise). [0, 1).
+  double refine_margin = 0.0;
   // Planes are evaluated clamped to this range.
   double min_disparity = 0.0;
   double max_disparity = 1e30;

@@ -21,6 +21,10 @@ struct SegmentPlaneOptions {
   // Weight of a point that nothing confirms (one matched boundary, or the
   // farther end of an inconsistent run). (0, 1].
   double single_weight = 0.5;
+  // Points are weighted c^2 / (c^2 + contrast_scale^2) by the colour step c
+  // across their edge (8-bit units): faint edges are placed less precisely.
+  // 0 = unweighted. >= 0.
+  double contrast_scale = 8.0;
   // A plane is reliable when it has at least min_inliers inlier points and
   // at least min_inlier_ratio of its points are inliers. >= 1, [0, 1].
   int min_inliers = 3;
@@ -33,6 +37,10 @@ struct SegmentPlanes {
   std::vector<Plane> planes;   // per segment id; valid if it had points
   std::vector<bool> reliable;  // plane passes the support rules
   std::vector<std::int32_t> points;  // points collected per segment
+  // The points themselves: segment i's are
+  // point_data[point_begin[i] .. point_begin[i + 1]).
+  std::vector<std::size_t> point_begin;
+  std::vector<DisparityPoint> point_data;
 };
 
 // segment_count: number of left segments (ids 0 .. count-1 as in rows' runs).

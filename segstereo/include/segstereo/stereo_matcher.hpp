@@ -13,6 +13,7 @@
 #include "segstereo/plane_fit.hpp"
 #include "segstereo/rasterizer.hpp"
 #include "segstereo/plane_selector.hpp"
+#include "segstereo/plane_smoothing.hpp"
 #include "segstereo/refiner.hpp"
 #include "segstereo/scanline_matcher.hpp"
 #include "segstereo/segment_planes.hpp"
@@ -64,6 +65,9 @@ struct MatcherOptions {
   // After the fill, segments choose among their own and their neighbours'
   // planes by census photo-consistency (plane_selector.hpp); passes = 0: off.
   PlaneSelectorOptions selection;
+  // Then planes are refitted with the points of agreeing neighbours
+  // (plane_smoothing.hpp); passes = 0: off. kScanline only.
+  PlaneSmoothingOptions smoothing;
 
   // Segments smaller than this fraction of the image area (or than
   // segmenter.min_segment_area, whichever is larger) are not matched but
