@@ -97,6 +97,21 @@ struct ScanlineStats {
 
 // Matches the edges of each left sampled row with those of the right row at
 // the same y (rows must correspond one to one). Result per row, sorted by edge.
+//
+// Cost model (minimised exactly by the dynamic programme; the tests check it
+// against brute force): a matching is a sequence of edge pairs (i, j) with i
+// increasing and j among i's candidates. Each pair costs
+//   (1 - w_census) * colour + w_census * census,
+// colour = 0.5 * min(1, min(dl, dr) / t) + 0.5 * min(1, max(dl, dr) / t) over
+// the colour distances dl, dr of the two sides (t = colour_tolerance), and
+// census = min(1, hamming / (48 * census_saturation)). Consecutive pairs are
+// linked when both skip at most max_skip edges (j increasing), costing
+// gap_cost per skipped edge (both rows) plus w_smooth * min(|delta d|,
+// smooth_tolerance) / smooth_tolerance; otherwise the second starts a new
+// chain, allowed only after at least max_skip + 1 skipped left edges, costing
+// gap_cost per skipped left edge plus w_smooth. The first pair costs w_smooth
+// plus gap_cost per left edge before it; left edges after the last pair cost
+// gap_cost each; no match at all costs gap_cost per left edge.
 std::vector<std::vector<EdgeMatch>> MatchScanlines(const std::vector<SampledRow>& left,
                                                    const std::vector<SampledRow>& right,
                                                    const ScanlineOptions& options, ScanlineStats* stats = nullptr);
