@@ -1,0 +1,132 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "segstereo/errors.hpp"
+#include "segstereo/plane_selector.hpp"
+#include "segstereo/segment_groups.hpp"
+#include "segstereo/segmenter.hpp"
+#include "segstereo/synth.hpp"
+
+namespace segstereo {
+namespace {
+
+struct Fixture {
+  SynthScene scene;
+  Segmentation seg;
+  SegmentGroups groups;
+  std::vector<Plane> truth;  // least-squares plane of the gt over each group
+};
+
+Fixture Make(unsigned seed) {
+  Fixture f;
+  SynthOptions so;
+  so.width = 320;
+  so.height = 240;
+  so.seed = seed;
+  so.num_objects = 5;
+  f.scene = RenderSynthScene(so);
+  SegmenterOptions sg;
+  sg.colour = true;
+  sg.keep_spans = true;
+  f.seg = SegmentImage(f.scene.left.view(), sg);
+  f.groups = GroupSmallSegments(f.seg.segments, 40);
+  // Truth per group: the least-squares plane through its gt.
+  const std::size_t n = f.groups.groups.size();
+  std::vector<std::vector<DisparityPoint>> pts(n);
+  for (const Segment& s : f.seg.segments)
+    for (const Span& sp : s.spans)
+      for (int x = sp.x0; x < sp.x1; ++x)
+        pts[static_cast<std::size_t>(f.groups.group_of[static_cast<std::size_t>(s.id)])].push_back(
+            {static_cast<double>(x), static_cast<double>(sp.y), f.scene.gt.at(x, sp.y), 1.0});
+  f.truth.resize(n);
+  for (std::size_t g = 0; g < n; ++g) {
+    f.truth[g] = FitPlaneLeastSquaresReference(pts[g]);
+    if (!f.truth[g].valid) {  // fewer than 3 pixels
+      f.truth[g].valid = true;
+      f.truth[g].a = f.truth[g].b = 0;
+      f.truth[g].c = pts[g].front().d;
+    }
+  }
+  return f;
+}
+
+TEST(PlaneSelector, WrongPlanesTakeTheirNeighboursRightOnes) {
+  Fixture f = Make(3);
+  const std::size_t n = f.groups.groups.size();
+  SegmentGraph graph(f.groups.groups, SegmentGraphOptions{});
+  std::vector<Plane> planes = f.truth;
+  std::vector<bool> reliable(n, true);
+  int corrupted = 0;
+  for (std::size_t g = 0; g < n; g += 4) {
+    planes[g].c += 6.0;  // a plane from across a depth edge
+    reliable[g] = false;
+    ++corrupted;
+  }
+  PlaneSelectorOptions o;
+  o.refine_area = -1;  // selection only
+  PlaneSelectorStats st;
+  SelectPlanes(f.scene.left.view(), f.scene.right.view(), f.seg.segments, &f.groups, graph, reliable, o, &planes, &st);
+  int fixed = 0, kept = 0, good = 0;
+  for (std::size_t g = 0; g < n; ++g) {
+    const Segment& u = f.groups.groups[g];
+    const bool ok = std::abs(planes[g](u.cx(), u.cy()) - f.truth[g](u.cx(), u.cy())) < 1.5;
+    if (g % 4 == 0) fixed += ok;
+    else {
+      ++good;
+      kept += ok;
+    }
+  }
+  EXPECT_GT(fixed, corrupted * 6 / 10) << fixed << " of " << corrupted;
+  EXPECT_GE(kept, good * 85 / 100);
+  EXPECT_GT(st.changed, 0);
+  EXPECT_GT(st.evaluations, static_cast<std::int64_t>(n));
+}
+
+TEST(PlaneSelector, LocalSearchCorrectsAnOffset) {
+  Fixture f = Make(5);
+  const std::size_t n = f.groups.groups.size();
+  SegmentGraph graph(f.groups.groups, SegmentGraphOptions{});
+  std::vector<Plane> planes = f.truth;
+  for (Plane& p : planes) p.c += 1.75;
+  std::vector<bool> reliable(n, false);
+  PlaneSelectorOptions o;
+  o.refine_area = 0;
+  o.passes = 1;
+  SelectPlanes(f.scene.left.view(), f.scene.right.view(), f.seg.segments, &f.groups, graph, reliable, o, &planes);
+  int close = 0, big = 0;
+  for (std::size_t g = 0; g < n; ++g) {
+    if (f.groups.groups[g].area < 200) continue;
+    ++big;
+    const Segment& u = f.groups.groups[g];
+    close += std::abs(planes[g](u.cx(), u.cy()) - f.truth[g](u.cx(), u.cy())) < 0.75;
+  }
+  EXPECT_GT(close, big * 7 / 10) << close << " of " << big;
+}
+
+TEST(PlaneSelector, PassesZeroChangesNothingAndBadInputThrows) {
+  Fixture f = Make(1);
+  const std::size_t n = f.groups.groups.size();
+  SegmentGraph graph(f.groups.groups, SegmentGraphOptions{});
+  std::vector<Plane> planes = f.truth;
+  for (Plane& p : planes) p.c += 3;
+  std::vector<bool> reliable(n, false);
+  PlaneSelectorOptions o;
+  o.passes = 0;
+  std::vector<Plane> before = planes;
+  SelectPlanes(f.scene.left.view(), f.scene.right.view(), f.seg.segments, &f.groups, graph, reliable, o, &planes);
+  for (std::size_t g = 0; g < n; ++g) EXPECT_EQ(planes[g].c, before[g].c);
+  std::vector<bool> short_reliable(n - 1, false);
+  EXPECT_THROW(SelectPlanes(f.scene.left.view(), f.scene.right.view(), f.seg.segments, &f.groups, graph,
+                            short_reliable, PlaneSelectorOptions{}, &planes),
+               InvalidArgument);
+  o = PlaneSelectorOptions{};
+  o.pattern = "dense7x7";  // 48 comparisons do not fit the 32-bit cost words
+  EXPECT_THROW(o.Check(), InvalidArgument);
+  o = PlaneSelectorOptions{};
+  o.keep_ratio = 0;
+  EXPECT_THROW(o.Check(), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace segstereo
