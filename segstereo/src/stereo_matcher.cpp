@@ -11,6 +11,15 @@
 
 namespace segstereo {
 
+SegmenterOptions MatcherSegmenterOptions() {
+  SegmenterOptions o;
+  o.colour = true;
+  o.link_threshold = 3;
+  o.step_threshold = 6;
+  o.min_segment_area = 8;
+  return o;
+}
+
 void MatcherOptions::Check() const {
   if (!std::isfinite(min_disparity))
     throw InvalidArgument("MatcherOptions.min_disparity must be finite, got " + std::to_string(min_disparity));

@@ -21,7 +21,7 @@ namespace segstereo {
 struct PlaneSelectorOptions {
   // Pixels sampled per segment (evenly through its spans); all of a smaller
   // segment's pixels are used. >= 1.
-  int samples = 32;
+  int samples = 64;
   // Forward + backward sweeps over the segments. >= 0 (0 = off).
   int passes = 2;
   // Census pattern of the photo-consistency cost (census.hpp names, at most 32 comparisons).

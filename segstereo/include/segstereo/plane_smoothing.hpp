@@ -16,7 +16,7 @@ namespace segstereo {
 
 struct PlaneSmoothingOptions {
   // Passes (each refits every unit from the previous pass's planes). >= 0; 0 = off.
-  int passes = 1;
+  int passes = 0;
   // A neighbour agrees when the two planes differ by at most this many
   // pixels of disparity at both units' centroids. > 0.
   double agreement = 1.0;

@@ -67,7 +67,7 @@ struct ScanlineOptions {
   // match cost reaches 1. > 0.
   double colour_tolerance = 24.0;
   // Cost of an unmatched edge (occluded, or seen in one view only). >= 0.
-  double gap_cost = 0.45;
+  double gap_cost = 0.6;
   // Smoothness between consecutive matched edges: w_smooth * min(|delta d|,
   // smooth_tolerance) / smooth_tolerance. >= 0 and > 0.
   double w_smooth = 0.5;

@@ -24,10 +24,10 @@ struct SegmentPlaneOptions {
   // Points are weighted c^2 / (c^2 + contrast_scale^2) by the colour step c
   // across their edge (8-bit units): faint edges are placed less precisely.
   // 0 = unweighted. >= 0.
-  double contrast_scale = 8.0;
+  double contrast_scale = 0.0;
   // A plane is reliable when it has at least min_inliers inlier points and
   // at least min_inlier_ratio of its points are inliers. >= 1, [0, 1].
-  int min_inliers = 3;
+  int min_inliers = 2;
   double min_inlier_ratio = 0.5;
 
   void Check() const;

@@ -23,6 +23,11 @@
 
 namespace segstereo {
 
+// The segmenter settings the matcher is tuned for (docs/MATCHER.md): colour
+// runs and fine linking, so that segments rarely straddle two surfaces; the
+// many small segments this makes are grouped afterwards.
+SegmenterOptions MatcherSegmenterOptions();
+
 struct MatcherOptions {
   // Pixel bounds of the disparity search (optional). max_disparity = +inf:
   // bounded only by the number of hypotheses (matching.candidates).
@@ -30,7 +35,8 @@ struct MatcherOptions {
   double min_disparity = 0.0;
   double max_disparity = std::numeric_limits<double>::infinity();
 
-  SegmenterOptions segmenter;      // the same options segment both views
+  // The same options segment both views; defaults from MatcherSegmenterOptions().
+  SegmenterOptions segmenter = MatcherSegmenterOptions();
 
   // Correspondence strategy:
   //   kScanline: edges of the runs on sampled rows aligned by dynamic
@@ -45,7 +51,7 @@ struct MatcherOptions {
   // kScanline: rows sampled over the image height (every
   // ceil(height / sampled_rows)-th row), so the work does not grow with the
   // resolution. >= 1.
-  int sampled_rows = 160;
+  int sampled_rows = 240;
   // kScanline: map the right view's run colours to the left's per-channel
   // mean and spread first (MatchColourStatistics), for cameras whose
   // exposure or white balance differ.
@@ -84,7 +90,7 @@ struct MatcherOptions {
 
   // Census refinement around the painted planes (refiner.hpp): per-pixel
   // detail the segment planes cannot carry, at O(pixels * (2*radius + 2)).
-  bool refinement = true;
+  bool refinement = false;
   RefinerOptions refine;  // its min/max_disparity are overridden by the bounds above
 
   // Left-right check: also compute the right view's map (the same pipeline on

@@ -1,0 +1,189 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "segstereo/errors.hpp"
+#include "segstereo/evaluate.hpp"
+#include "segstereo/stereo_matcher.hpp"
+#include "segstereo/synth.hpp"
+
+namespace segstereo {
+namespace {
+
+SynthScene Scene(int w, int h, unsigned seed, double max_slant, double slanted_fraction, int objects = 3) {
+  SynthOptions so;
+  so.width = w;
+  so.height = h;
+  so.seed = seed;
+  so.num_objects = objects;
+  so.max_slant = max_slant;
+  so.slanted_fraction = slanted_fraction;
+  return RenderSynthScene(so);
+}
+
+EvalResult Score(const DisparityImage& d, const SynthScene& s) {
+  return Evaluate(d.view(), s.gt.view(), s.nonocc.view(), EvalOptions{});
+}
+
+MatcherOptions Options(const SynthScene& s) {
+  MatcherOptions o;
+  o.max_disparity = s.ndisp;
+  return o;
+}
+
+TEST(StereoMatcher, RecoversFrontoParallelPlanes) {
+  SynthScene s = Scene(480, 360, 11, 0.0, 0.0);
+  MatchResult r = StereoMatcher(Options(s)).Compute(s.left.view(), s.right.view());
+  EvalResult m = Score(r.disparity, s);
+  EXPECT_LT(m.bad1_0, 1.0);
+  EXPECT_LT(m.invalid, 0.5);
+}
+
+TEST(StereoMatcher, RecoversSlantedPlanes) {
+  SynthScene s = Scene(480, 360, 12, 0.2, 1.0);
+  MatchResult r = StereoMatcher(Options(s)).Compute(s.left.view(), s.right.view());
+  EvalResult m = Score(r.disparity, s);
+  EXPECT_LT(m.bad1_0, 1.0);
+}
+
+Image<std::uint8_t> Mirror(const Image<std::uint8_t>& img) {
+  Image<std::uint8_t> out(img.width(), img.height(), img.channels());
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x)
+      for (int c = 0; c < img.channels(); ++c) out.at(img.width() - 1 - x, y, c) = img.at(x, y, c);
+  return out;
+}
+
+TEST(StereoMatcher, MirroredSwappedPairGivesTheRightViewDisparity) {
+  SynthScene s = Scene(480, 360, 13, 0.1, 0.5);
+  // Mirroring both views and swapping them makes the right view a left
+  // reference with positive disparities: the result, mirrored back, is the
+  // right view's disparity.
+  Image<std::uint8_t> ml = Mirror(s.right), mr = Mirror(s.left);
+  MatchResult r = StereoMatcher(Options(s)).Compute(ml.view(), mr.view());
+  DisparityImage back(s.gt.width(), s.gt.height());
+  for (int y = 0; y < back.height(); ++y)
+    for (int x = 0; x < back.width(); ++x) back.at(x, y) = r.disparity.at(back.width() - 1 - x, y);
+  EvalResult m = Evaluate(back.view(), s.gt_right.view(), s.nonocc_right.view(), EvalOptions{});
+  EXPECT_LT(m.bad1_0, 2.0);
+}
+
+TEST(StereoMatcher, BrightnessOffsetChangesLittle) {
+  SynthScene s = Scene(480, 360, 14, 0.1, 0.5);
+  Image<std::uint8_t> brighter = s.right;
+  for (std::size_t i = 0; i < brighter.size(); ++i)
+    brighter.data()[i] = static_cast<std::uint8_t>(std::min(255, brighter.data()[i] + 20));
+  StereoMatcher matcher(Options(s));
+  EvalResult a = Score(matcher.Compute(s.left.view(), s.right.view()).disparity, s);
+  EvalResult b = Score(matcher.Compute(s.left.view(), brighter.view()).disparity, s);
+  EXPECT_LT(b.bad2_0, a.bad2_0 + 2.0);
+  EXPECT_LT(b.bad2_0, 5.0);
+}
+
+TEST(StereoMatcher, ThreadCountGivesBitIdenticalOutput) {
+  SynthScene s = Scene(400, 300, 15, 0.2, 0.5, 6);
+  MatcherOptions o = Options(s);
+  o.threads = 1;
+  MatchResult a = StereoMatcher(o).Compute(s.left.view(), s.right.view());
+  o.threads = 2;
+  MatchResult b = StereoMatcher(o).Compute(s.left.view(), s.right.view());
+  ASSERT_EQ(a.disparity.size(), b.disparity.size());
+  for (std::size_t i = 0; i < a.disparity.size(); ++i) {
+    const float x = a.disparity.data()[i], y = b.disparity.data()[i];
+    ASSERT_TRUE((std::isinf(x) && std::isinf(y)) || x == y) << i;
+  }
+}
+
+TEST(StereoMatcher, ResultHoldsLabelsTimingsAndStats) {
+  SynthScene s = Scene(320, 240, 16, 0.1, 0.5);
+  MatcherOptions o = Options(s);
+  o.keep_labels = true;
+  o.keep_confidence = true;
+  MatchResult r = StereoMatcher(o).Compute(s.left.view(), s.right.view());
+  ASSERT_EQ(r.labels.width(), 320);
+  ASSERT_EQ(r.confidence.height(), 240);
+  EXPECT_EQ(static_cast<std::size_t>(r.stats.left_segments), r.planes.size());
+  EXPECT_EQ(r.group.size(), r.planes.size());
+  EXPECT_GT(r.stats.reliable, 0);
+  EXPECT_GT(r.timings.total, 0.0);
+  EXPECT_GE(r.timings.total, r.timings.segmentation);
+  for (int y = 0; y < 240; y += 7)
+    for (int x = 0; x < 320; x += 5) {
+      const float d = r.disparity.at(x, y), c = r.confidence.at(x, y);
+      EXPECT_GE(c, 0.f);
+      EXPECT_LE(c, 1.f);
+      if (!std::isfinite(d)) EXPECT_EQ(c, 0.f);
+      const Plane& p = r.planes[static_cast<std::size_t>(r.labels.at(x, y))];
+      if (p.valid) EXPECT_NEAR(d, std::clamp(p(x, y), 0.0, static_cast<double>(s.ndisp)), 1e-3);
+    }
+}
+
+TEST(StereoMatcher, LeftRightCheckInvalidatesOcclusions) {
+  SynthScene s = Scene(400, 300, 17, 0.1, 0.5, 6);
+  MatcherOptions o = Options(s);
+  MatchResult plain = StereoMatcher(o).Compute(s.left.view(), s.right.view());
+  o.lr_check = true;
+  MatchResult checked = StereoMatcher(o).Compute(s.left.view(), s.right.view());
+  int invalid_plain = 0, invalid_checked = 0, invalid_occluded = 0, occluded = 0;
+  for (std::size_t i = 0; i < plain.disparity.size(); ++i) {
+    invalid_plain += !std::isfinite(plain.disparity.data()[i]);
+    const bool inv = !std::isfinite(checked.disparity.data()[i]);
+    invalid_checked += inv;
+    if (s.nonocc.data()[i] != 255) {
+      ++occluded;
+      invalid_occluded += inv;
+    }
+  }
+  EXPECT_GT(invalid_checked, invalid_plain);
+  // Occluded pixels are invalidated far more often than the rest.
+  const double rate_occ = static_cast<double>(invalid_occluded) / occluded;
+  const double rate_all = static_cast<double>(invalid_checked) / static_cast<double>(plain.disparity.size());
+  EXPECT_GT(rate_occ, 2 * rate_all);
+  EXPECT_GT(checked.timings.lr_check, 0.0);
+}
+
+TEST(StereoMatcher, LargeDisparitiesWithoutAPixelBound) {
+  // 800+ px disparities: only the hypotheses in edges bound the search.
+  SynthOptions so;
+  so.width = 2400;
+  so.height = 160;
+  so.seed = 21;
+  so.num_objects = 2;
+  so.min_disparity = 780;
+  so.max_disparity = 840;
+  SynthScene s = RenderSynthScene(so);
+  MatcherOptions o;  // no max_disparity
+  MatchResult r = StereoMatcher(o).Compute(s.left.view(), s.right.view());
+  EvalResult m = Score(r.disparity, s);
+  EXPECT_LT(m.bad2_0, 10.0);
+  EXPECT_GT(m.a50, 0.0);
+}
+
+TEST(StereoMatcher, BadInputGivesClearErrors) {
+  Image<std::uint8_t> a(50, 40, 3), b(50, 41, 3), g(50, 40, 1), empty;
+  Image<std::uint16_t> a16(50, 40, 3);
+  Image<float> f(50, 40, 1);
+  StereoMatcher m;
+  EXPECT_THROW(m.Compute(a.view(), b.view()), InvalidArgument);
+  EXPECT_THROW(m.Compute(a.view(), g.view()), InvalidArgument);
+  EXPECT_THROW(m.Compute(a.view(), a16.view()), InvalidArgument);
+  EXPECT_THROW(m.Compute(empty.view(), empty.view()), InvalidArgument);
+  EXPECT_THROW(m.Compute(f.view(), f.view()), TypeMismatch);
+  MatcherOptions o;
+  o.min_disparity = 10;
+  o.max_disparity = 5;
+  EXPECT_THROW(StereoMatcher{o}, InvalidArgument);
+  o = MatcherOptions{};
+  o.threads = 0;
+  EXPECT_THROW(o.Check(), InvalidArgument);
+  o = MatcherOptions{};
+  o.min_disparity = std::nan("");
+  EXPECT_THROW(o.Check(), InvalidArgument);
+  // A 1x1 pair works (nothing to match: +inf).
+  Image<std::uint8_t> one(1, 1, 3, 7);
+  MatchResult r = m.Compute(one.view(), one.view());
+  EXPECT_EQ(r.disparity.width(), 1);
+}
+
+}  // namespace
+}  // namespace segstereo
