@@ -15,6 +15,7 @@ python_add_library(_core MODULE WITH_SOABI
   evaluate.cpp
   sgbm.cpp
   synth.cpp
+  resize.cpp
 )
 target_link_libraries(_core PRIVATE segstereo::segstereo pybind11::headers)
 target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

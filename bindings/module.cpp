@@ -10,6 +10,7 @@ void BindIo(py::module_& m);
 void BindEvaluate(py::module_& m);
 void BindSgbm(py::module_& m);
 void BindSynth(py::module_& m);  // synth.cpp
+void BindResize(py::module_& m);
 }  // namespace segstereo::py_bind
 
 PYBIND11_MODULE(_core, m) {
@@ -19,4 +20,5 @@ PYBIND11_MODULE(_core, m) {
   segstereo::py_bind::BindEvaluate(m);
   segstereo::py_bind::BindSgbm(m);
   segstereo::py_bind::BindSynth(m);
+  segstereo::py_bind::BindResize(m);
 }

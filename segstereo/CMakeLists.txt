@@ -5,6 +5,7 @@ set(SEGSTEREO_SOURCES
   src/calib.cpp
   src/evaluate.cpp
   src/sgbm.cpp
+  src/resize.cpp
   src/synth.cpp
   src/synth_layout.cpp
   src/synth_reference.cpp
