@@ -14,6 +14,13 @@ void BindResize(py::module_& m) {
       "resize",
       [](const py::handle& image, int width, int height, const std::string& interpolation) -> py::object {
         const Interpolation how = ParseInterpolation(interpolation);
+        // The shared converter also admits int32, which cv::resize cannot
+        // interpolate: name the dtypes resize itself allows.
+        if (py::isinstance<py::array>(image)) {
+          const std::string dtype = py::str(py::reinterpret_borrow<py::array>(image).dtype().attr("name"));
+          if (dtype != "uint8" && dtype != "uint16" && dtype != "float32")
+            throw TypeMismatch("resize: image: dtype " + dtype + " is not supported; allowed: uint8, uint16, float32");
+        }
         ArrayImage in = ToImageView(image, "resize: image", /*allow_float=*/true);
         ResizedImage out;
         {

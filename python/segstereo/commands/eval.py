@@ -1,22 +1,25 @@
-"""``segstereo eval``: run methods on scenes and print Middlebury/KITTI metrics.
+"""``segstereo eval``: run methods on scenes and print Middlebury/KITTI metrics; optionally write a report.
 
-    segstereo eval --method sgbm /path/to/data            # every scene of every dataset
+    segstereo eval --method sgbm /path/to/data            # every scene of every dataset, all cores
     segstereo eval --method sgbm data/middlebury2014_Q    # one dataset
     segstereo eval --method both data/middlebury2014_Q/Adirondack --json out.json
+    segstereo eval --method both data --report out/report --jobs 1   # timing-grade report
 """
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
+import datetime
 import json
 import math
+import shlex
 import sys
-import time
-from typing import Dict, List, Optional, TextIO
+from pathlib import Path
+from typing import Any, Dict, List, Optional, TextIO
 
-from ..methods import get_method, resolve_methods
-from ..scenes import list_scenes, load_scene
+from .. import evaluation, profiling
+from ..methods import method_info, resolve_methods
+from ..scenes import list_scenes
 
 # Table columns after scene, method and size: (metric key, header, format).
 _COLUMNS = [("bad1_0", "bad1.0", "{:7.2f}"), ("bad2_0", "bad2.0", "{:7.2f}"), ("invalid", "invalid", "{:7.2f}"),
@@ -29,15 +32,30 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="evaluate stereo methods on scenes (Middlebury, KITTI)",
         description="Run one or more methods on every scene under PATH (a data root, a dataset folder or one "
                     "scene folder) and print bad1.0, bad2.0, invalid [% of evaluated pixels] and avgerr [px] "
-                    "per scene, with the mean per dataset. Metrics: docs/METRICS.md.")
-    p.add_argument("path", help="data root, dataset folder or scene folder")
+                    "per scene, with the mean per dataset. Metrics: docs/METRICS.md; reports: docs/REPORTS.md.")
+    p.add_argument("path", nargs="?", help="data root, dataset folder or scene folder")
     p.add_argument("--method", default="sgbm",
                    help="method name, comma-separated names, or 'both' (segstereo and sgbm); default: sgbm")
+    p.add_argument("--option", "-O", action="append", default=[], metavar="[METHOD.]NAME=VALUE",
+                   help="a method option (repeatable); NAME=VALUE goes to every method that declares NAME, "
+                        "METHOD.NAME=VALUE to one method")
     p.add_argument("--ndisp", type=int, default=None,
                    help="disparity search range in pixels for every scene (default: each scene's ndisp)")
     p.add_argument("--full-res-units", action="store_true",
                    help="count errors in full-resolution pixels (x1/scale), like Middlebury's web table")
+    p.add_argument("--jobs", "-j", type=int, default=None,
+                   help="scenes evaluated in parallel processes (default: all cores; methods run single-threaded "
+                        "in each). Parallel jobs share the machine: use --jobs 1 for timing-grade numbers")
     p.add_argument("--json", metavar="FILE", default=None, help="also write every result to FILE as JSON")
+    p.add_argument("--report", metavar="OUT_DIR", default=None,
+                   help="write results.json, results.csv, report.md and figures into OUT_DIR (docs/REPORTS.md)")
+    p.add_argument("--bad-threshold", type=float, default=2.0,
+                   help="error threshold [px] of the error-map figures (default 2.0, as bad2.0)")
+    p.add_argument("--figure-max-mp", type=float, default=2.0,
+                   help="per-pixel figures larger than this many megapixels are block-averaged down by an "
+                        "integer factor (default 2.0)")
+    p.add_argument("--list-methods", action="store_true",
+                   help="list the registered methods and their options, then exit")
     p.set_defaults(func=run)
 
 
@@ -47,16 +65,72 @@ def _fmt(value: float, fmt: str) -> str:
     return fmt.format(value)
 
 
-def run(args: argparse.Namespace, out: Optional[TextIO] = None) -> int:
+def _parse_options(specs: List[str], methods: List[str]) -> Dict[str, Dict[str, Any]]:
+    """``[METHOD.]NAME=VALUE`` strings -> per-method option dicts (values still strings; run_method converts)."""
+    out: Dict[str, Dict[str, Any]] = {m: {} for m in methods}
+    for spec in specs:
+        key, eq, value = spec.partition("=")
+        key = key.strip()
+        if not eq or not key:
+            raise ValueError(f"--option {spec!r}: expected NAME=VALUE or METHOD.NAME=VALUE")
+        method, dot, name = key.rpartition(".")
+        if dot:
+            if method not in methods:
+                raise ValueError(f"--option {spec!r}: method {method!r} is not among --method ({', '.join(methods)})")
+            targets = [method]
+            if name not in method_info(method).options:
+                allowed = ", ".join(sorted(method_info(method).options)) or "none"
+                raise ValueError(f"--option {spec!r}: method {method!r} has no option {name!r}; allowed: {allowed}")
+        else:
+            targets = [m for m in methods if name in method_info(m).options]
+            if not targets:
+                raise ValueError(f"--option {spec!r}: no method among {', '.join(methods)} has an option {name!r}")
+        for m in targets:
+            out[m][name] = value
+    return out
+
+
+def _list_methods(out: TextIO) -> int:
+    from ..methods import available_methods
+
+    for name in available_methods():
+        info = method_info(name)
+        opts = ", ".join(f"{k}={v!r}" for k, v in info.options.items()) or "no options"
+        print(f"{name}: {info.description or '(no description)'}; options: {opts}", file=out)
+    return 0
+
+
+def run(args: argparse.Namespace, out: Optional[TextIO] = None, err: Optional[TextIO] = None) -> int:
     out = out or sys.stdout
+    err = err or sys.stderr
+    if args.list_methods:
+        return _list_methods(out)
+    if args.path is None:
+        raise ValueError("a PATH (data root, dataset folder or scene folder) is required")
     if args.ndisp is not None and args.ndisp < 1:
         raise ValueError(f"--ndisp must be at least 1, got {args.ndisp}")
+    if args.jobs is not None and args.jobs < 1:
+        raise ValueError(f"--jobs must be at least 1, got {args.jobs}")
+    if not (math.isfinite(args.bad_threshold) and args.bad_threshold >= 0):
+        raise ValueError(f"--bad-threshold must be a finite number >= 0, got {args.bad_threshold}")
+    if not (math.isfinite(args.figure_max_mp) and args.figure_max_mp > 0):
+        raise ValueError(f"--figure-max-mp must be positive, got {args.figure_max_mp}")
     methods = resolve_methods(args.method)
+    options = _parse_options(args.option, methods)
     scene_dirs = list_scenes(args.path)
     if not scene_dirs:
         raise ValueError(f"no scenes found under '{args.path}'")
+    report_dir = Path(args.report) if args.report else None
+    if report_dir is not None:
+        if report_dir.exists() and not report_dir.is_dir():
+            raise NotADirectoryError(f"--report: '{report_dir}' exists and is not a directory")
+        report_dir.mkdir(parents=True, exist_ok=True)
+    jobs = min(args.jobs or evaluation.default_jobs(), len(scene_dirs))
+    config = evaluation.EvalConfig(
+        methods=methods, options=options, ndisp=args.ndisp, full_resolution_units=bool(args.full_res_units),
+        figures_dir=str(report_dir) if report_dir is not None else None, bad_threshold=float(args.bad_threshold),
+        figure_max_pixels=max(1, int(args.figure_max_mp * 1e6)))
 
-    rows: List[Dict] = []
     # Wide enough for every scene label and for "mean <dataset> (<count>)".
     count_width = len(str(len(scene_dirs)))
     label_width = max(max(len(f"{d.parent.name}/{d.name}"), len(f"mean {d.parent.name} ()") + count_width)
@@ -66,26 +140,23 @@ def run(args: argparse.Namespace, out: Optional[TextIO] = None) -> int:
               + "  ".join(f"{h:>7}" for _, h, _ in _COLUMNS))
     print(header, file=out)
     print("-" * len(header), file=out)
-    for scene_dir in scene_dirs:
-        scene = load_scene(scene_dir)
-        if args.ndisp is not None:
-            scene = dataclasses.replace(scene, ndisp=args.ndisp)
-        for method in methods:
-            fn = get_method(method)
-            t0 = time.perf_counter()
-            disp = fn(scene)
-            seconds = time.perf_counter() - t0
-            metrics = (scene.score(disp, full_resolution_units=args.full_res_units).as_dict()
-                       if scene.has_ground_truth else None)
-            row = dict(scene=scene.name, dataset=scene.dataset, path=str(scene.path), method=method,
-                       megapixels=scene.megapixels, seconds=seconds, ndisp=scene.ndisp, scale=scene.scale,
-                       full_resolution_units=bool(args.full_res_units), metrics=metrics)
-            rows.append(row)
-            print(_row_text(scene.label, method, row["megapixels"], seconds, metrics, label_width, method_width),
-                  file=out, flush=True)
+    bar = evaluation.ProgressBar(len(scene_dirs), label="eval", stream=err)
+
+    def on_rows(scene_rows: List[Dict]) -> None:
+        bar.clear()  # the table goes to stdout; keep the bar off its lines on a shared terminal
+        for row in scene_rows:
+            label = f"{row['dataset']}/{row['scene']}" if row["dataset"] else row["scene"]
+            print(_row_text(label, row["method"], row["megapixels"], row["seconds"], row["metrics"],
+                            label_width, method_width), file=out, flush=True)
+        bar.draw()
+
+    try:
+        rows = evaluation.run_evaluation(scene_dirs, config, jobs=jobs, on_rows=on_rows, progress=bar)
+    finally:
+        bar.close()
 
     print("-" * len(header), file=out)
-    means = _means(rows)
+    means = evaluation.summarise(rows)
     for m in means:
         label = "mean" if len({r["dataset"] for r in rows}) == 1 else f"mean {m['dataset']}"
         label = f"{label} ({m['scenes']})"
@@ -95,6 +166,18 @@ def run(args: argparse.Namespace, out: Optional[TextIO] = None) -> int:
         with open(args.json, "w") as fh:
             # NaN (nothing evaluated) becomes null: strict JSON has no NaN.
             json.dump(_nan_to_none({"rows": rows, "means": means}), fh, indent=2, allow_nan=False)
+    if report_dir is not None:
+        from ..report import write_report
+
+        argv = getattr(args, "argv", None)
+        meta = dict(command=" ".join(shlex.quote(a) for a in ["segstereo", *argv]) if argv is not None
+                    else "segstereo eval",
+                    date=datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+                    commit=profiling.git_commit(Path(__file__).resolve().parent), machine=profiling.machine_info(),
+                    jobs=jobs, methods=methods, options=options, path=str(args.path), ndisp=args.ndisp,
+                    full_resolution_units=bool(args.full_res_units), bad_threshold=float(args.bad_threshold))
+        files = write_report(report_dir, rows, meta)
+        print(f"report: {files['markdown']} (+ results.json, results.csv, figures)", file=out)
     return 0
 
 
@@ -111,24 +194,3 @@ def _nan_to_none(x):
     if isinstance(x, list):
         return [_nan_to_none(v) for v in x]
     return x
-
-
-def _means(rows: List[Dict]) -> List[Dict]:
-    """Unweighted mean over the scenes with ground truth, per (dataset, method), in first-seen order."""
-    groups: Dict[tuple, List[Dict]] = {}
-    for r in rows:
-        groups.setdefault((r["dataset"], r["method"]), []).append(r)
-    means = []
-    for (dataset, method), rs in groups.items():
-        scored = [r for r in rs if r["metrics"] is not None]
-        metrics = None
-        if scored:
-            # NaN (a scene with nothing evaluated) is left out of the mean rather than poisoning it.
-            metrics = {}
-            for k in scored[0]["metrics"]:
-                vals = [r["metrics"][k] for r in scored if not math.isnan(r["metrics"][k])]
-                metrics[k] = sum(vals) / len(vals) if vals else math.nan
-        means.append(dict(dataset=dataset, method=method, scenes=len(scored),
-                          megapixels=sum(r["megapixels"] for r in rs) / len(rs),
-                          seconds=sum(r["seconds"] for r in rs) / len(rs), metrics=metrics))
-    return means

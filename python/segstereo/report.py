@@ -1,0 +1,417 @@
+"""Evaluation reports: results.json, results.csv, report.md and figures (docs/REPORTS.md).
+
+:func:`scene_figures` draws the per-pixel pictures of one scene (run inside
+the evaluation workers, where the disparity maps are); :func:`write_report`
+writes the tables, the charts and report.md from the rows of
+:func:`segstereo.evaluation.run_evaluation`.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import re
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import viz
+from .io import write_image
+from .metrics import METRIC_KEYS, downsample_disparity, metric_label
+
+__all__ = ["scene_figures", "figure_range", "write_report", "csv_columns", "FIGURE_NAMES"]
+
+#: Per-scene figure names -> what they show (keys of a row's "figures").
+FIGURE_NAMES = {
+    "left": "the left image",
+    "gt": "the ground truth over the scene's colour range (the Q reference for H scenes scored against Q)",
+    "disparity": "the method's disparity over the same range (black = invalid)",
+    "error": "bad pixels red, invalid blue, good light grey, not evaluated dark grey",
+    "segments": "the method's segment labels over the left image (when it returns labels)",
+}
+
+# Columns of the tables in report.md: (metric key, label, format).
+_TABLE_METRICS = [("bad1_0", "{:.2f}"), ("bad2_0", "{:.2f}"), ("invalid", "{:.2f}"), ("avgerr", "{:.3f}"),
+                  ("a90", "{:.2f}"), ("d1", "{:.2f}")]
+
+
+def _safe(name: str) -> str:
+    """A file-name-safe version of a scene, dataset or method name."""
+    return re.sub(r"[^A-Za-z0-9_.+-]", "_", name) or "_"
+
+
+# --------------------------------------------------------------------------- per-scene figures
+
+
+def figure_range(scene) -> Tuple[float, float]:
+    """The one colour range [vmin, vmax] of every disparity picture of a scene.
+
+    The ground truth's finite range (rounded out to integers) when the scene
+    has ground truth (the Q reference's, times its factor, for H scenes
+    scored against Q), else [0, ndisp].
+    """
+    gt, factor = None, 1.0
+    if scene.gt is not None:
+        gt = scene.gt
+    elif getattr(scene, "score_ref", None) is not None:
+        gt, factor = scene.score_ref.gt, float(scene.score_ref.factor)
+    if gt is not None:
+        finite = gt[np.isfinite(gt)]
+        if finite.size:
+            lo = math.floor(float(finite.min()) * factor)
+            hi = math.ceil(float(finite.max()) * factor)
+            return (float(lo), float(hi if hi > lo else lo + 1))
+    return (0.0, float(max(1, int(scene.ndisp))))
+
+
+def _scoring_view(scene, disp: np.ndarray):
+    """(disp, gt, mask, grey base picture, scale) at the resolution the metrics are computed at."""
+    grey = viz.to_grey8(scene.left)
+    if scene.gt is not None:
+        return disp, scene.gt, scene.mask, grey, scene.scale
+    ref = scene.score_ref
+    small = downsample_disparity(disp, ref.factor) * np.float32(1.0 / ref.factor)
+    base = viz.shrink_picture(grey, ref.factor)[: ref.gt.shape[0], : ref.gt.shape[1]]
+    return small, ref.gt, ref.mask, base, ref.scale
+
+
+def scene_figures(scene, results: Mapping[str, Any], out_dir: Path, config) -> Tuple[Dict[str, str], Dict[str, Dict[str, str]], Tuple[float, float]]:
+    """Write the per-pixel pictures of one scene below ``out_dir/figures/<dataset>/<scene>/``.
+
+    ``results``: method name -> :class:`segstereo.methods.MethodResult`.
+    Returns (shared figures {"left", "gt"?}, per method {"disparity",
+    "error"?, "segments"?}, colour range), paths relative to ``out_dir``.
+    Pictures larger than ``config.figure_max_pixels`` are block-averaged by
+    the integer factor :func:`segstereo.viz.picture_factor` gives.
+    """
+    rel_dir = Path("figures") / _safe(scene.dataset or "scenes") / _safe(scene.name)
+    (out_dir / rel_dir).mkdir(parents=True, exist_ok=True)
+    vmin, vmax = figure_range(scene)
+    max_px = int(config.figure_max_pixels)
+
+    def save(name: str, picture: np.ndarray) -> str:
+        f = viz.picture_factor(picture.shape[1], picture.shape[0], max_px)
+        rel = rel_dir / f"{name}.png"
+        write_image(out_dir / rel, viz.shrink_picture(picture, f))
+        return rel.as_posix()
+
+    shared = {"left": save("left", viz.to_rgb8(scene.left))}
+    if scene.gt is not None:
+        shared["gt"] = save("gt", viz.colorize_disparity(scene.gt, vmin, vmax))
+    elif scene.score_ref is not None:
+        ref = scene.score_ref
+        shared["gt"] = save("gt", viz.colorize_disparity(ref.gt * np.float32(ref.factor), vmin, vmax))
+
+    per_method: Dict[str, Dict[str, str]] = {}
+    for name, result in results.items():
+        figs = {"disparity": save(f"{_safe(name)}.disparity", viz.colorize_disparity(result.disparity, vmin, vmax))}
+        if scene.has_ground_truth:
+            d, gt, mask, base, scale = _scoring_view(scene, result.disparity)
+            k = 1.0 / scale if config.full_resolution_units else 1.0
+            figs["error"] = save(f"{_safe(name)}.error",
+                                 viz.error_map(d, gt, mask, base, threshold=config.bad_threshold, error_scale=k))
+        if result.labels is not None:
+            figs["segments"] = save(f"{_safe(name)}.segments", _overlay(scene.left, result.labels))
+        per_method[name] = figs
+    return shared, per_method, (vmin, vmax)
+
+
+def _overlay(image: np.ndarray, labels: np.ndarray) -> np.ndarray:
+    """The segmenter's own overlay when it draws from a label image, else viz.label_overlay."""
+    import segstereo
+
+    segment_overlay = getattr(segstereo, "segment_overlay", None)
+    if segment_overlay is not None:
+        try:
+            out = segment_overlay(image, labels)
+        except (TypeError, AttributeError):
+            out = None  # its `seg` argument is a segmentation object, not a label image
+        if isinstance(out, np.ndarray) and out.dtype == np.uint8 and out.shape == (*labels.shape, 3):
+            return out
+    return viz.label_overlay(image, labels)
+
+
+# --------------------------------------------------------------------------- tables
+
+
+def _stages(rows: Sequence[Mapping[str, Any]]) -> List[str]:
+    """Every timing stage reported, in first-seen order."""
+    seen: Dict[str, None] = {}
+    for r in rows:
+        for s in (r.get("timings") or {}):
+            seen.setdefault(s, None)
+    return list(seen)
+
+
+def _stats_keys(rows: Sequence[Mapping[str, Any]]) -> List[str]:
+    seen: Dict[str, None] = {}
+    for r in rows:
+        for k, v in (r.get("stats") or {}).items():
+            if isinstance(v, (int, float, str, bool)) or v is None:
+                seen.setdefault(k, None)
+    return list(seen)
+
+
+_CSV_BASE = ["dataset", "scene", "method", "width", "height", "megapixels", "ndisp", "scale",
+             "full_resolution_units", "seconds", "cpu_seconds", "peak_mb", "rss_before_mb", "peak_method", "has_labels"]
+
+
+def csv_columns(rows: Sequence[Mapping[str, Any]]) -> List[str]:
+    """results.csv's header: the base columns, every metric, time_<stage>_ms per stage, stat_<key> per scalar stat."""
+    return (_CSV_BASE + list(METRIC_KEYS) + [f"time_{s}_ms" for s in _stages(rows)]
+            + [f"stat_{k}" for k in _stats_keys(rows)])
+
+
+def _csv_cell(v: Any) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return ""
+    if isinstance(v, float):
+        return repr(v)  # round-trips exactly
+    return str(v)
+
+
+def _csv_text(rows: Sequence[Mapping[str, Any]]) -> str:
+    cols = csv_columns(rows)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(cols)
+    for r in rows:
+        metrics = r.get("metrics") or {}
+        timings = r.get("timings") or {}
+        stats = r.get("stats") or {}
+        cells = []
+        for c in cols:
+            if c in METRIC_KEYS:
+                cells.append(metrics.get(c))
+            elif c.startswith("time_") and c.endswith("_ms") and c not in _CSV_BASE:
+                cells.append(timings.get(c[5:-3]))
+            elif c.startswith("stat_"):
+                cells.append(stats.get(c[5:]))
+            else:
+                cells.append(r.get(c))
+        w.writerow([_csv_cell(v) for v in cells])
+    return buf.getvalue()
+
+
+def _nan_to_none(x):
+    if isinstance(x, float) and math.isnan(x):
+        return None
+    if isinstance(x, dict):
+        return {k: _nan_to_none(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_nan_to_none(v) for v in x]
+    return x
+
+
+def _f(v: Any, fmt: str) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "-"
+    return fmt.format(v)
+
+
+def _md_table(header: Sequence[str], body: Sequence[Sequence[str]], align_left: int = 1) -> List[str]:
+    lines = ["| " + " | ".join(header) + " |",
+             "|" + "|".join(" --- " if i < align_left else " ---: " for i in range(len(header))) + "|"]
+    lines += ["| " + " | ".join(row) + " |" for row in body]
+    return lines
+
+
+# --------------------------------------------------------------------------- charts
+
+
+def _charts(out_dir: Path, rows: Sequence[Mapping[str, Any]], methods: Sequence[str]) -> Dict[str, str]:
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)  # files only; never a display
+    import matplotlib.pyplot as plt
+
+    charts: Dict[str, str] = {}
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+
+    # bad2.0 per scene and method: horizontal grouped bars, one group per scene.
+    scenes = list(dict.fromkeys(f"{r['dataset']}/{r['scene']}" for r in rows))
+    scored = {(f"{r['dataset']}/{r['scene']}", r["method"]): (r["metrics"] or {}).get("bad2_0")
+              for r in rows if r.get("metrics")}
+    if scored:
+        n_m = len(methods)
+        fig, ax = plt.subplots(figsize=(8, 1.0 + 0.28 * len(scenes) * max(1, n_m)))
+        bar = 0.8 / max(1, n_m)
+        for j, m in enumerate(methods):
+            ys = [i + (j - (n_m - 1) / 2) * bar for i in range(len(scenes))]
+            vals = [scored.get((s, m)) for s in scenes]
+            vals = [np.nan if v is None else v for v in vals]
+            ax.barh(ys, vals, height=bar, label=m, color=colours[j % len(colours)])
+        ax.set_yticks(range(len(scenes)))
+        ax.set_yticklabels(scenes, fontsize=8)
+        ax.invert_yaxis()
+        units = "full-resolution px" if any(r.get("full_resolution_units") for r in rows) else "scene px"
+        ax.set_xlabel(f"bad2.0 [% of evaluated pixels, {units}]")
+        ax.grid(axis="x", alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out_dir / "bad2.png", dpi=100)
+        plt.close(fig)
+        charts["bad2"] = "bad2.png"
+
+    # Runtime against megapixels, log-log, one series per method.
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    for j, m in enumerate(methods):
+        pts = sorted((r["megapixels"], r["seconds"]) for r in rows if r["method"] == m and r["seconds"] > 0)
+        if pts:
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], "o", label=m, color=colours[j % len(colours)],
+                    alpha=0.8)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("megapixels")
+    ax.set_ylabel("wall time per scene [s]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title("runtime (parallel jobs share the machine)" if len(rows) else "runtime", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out_dir / "runtime.png", dpi=100)
+    plt.close(fig)
+    charts["runtime"] = "runtime.png"
+
+    # Mean time per stage per method (methods that report stages), stacked.
+    stages = [s for s in _stages(rows) if s != "total"]
+    timed = [m for m in methods if any(r["method"] == m and r.get("timings") for r in rows)]
+    if stages and timed:
+        fig, ax = plt.subplots(figsize=(6.4, 1.2 + 0.5 * len(timed)))
+        left = np.zeros(len(timed))
+        for k, s in enumerate(stages):
+            vals = []
+            for m in timed:
+                v = [r["timings"][s] for r in rows if r["method"] == m and r.get("timings") and s in r["timings"]]
+                vals.append(sum(v) / len(v) if v else 0.0)
+            ax.barh(range(len(timed)), vals, left=left, label=s, color=plt.cm.tab20(k % 20))
+            left += np.array(vals)
+        ax.set_yticks(range(len(timed)))
+        ax.set_yticklabels(timed)
+        ax.set_xlabel("mean time per scene [ms]")
+        ax.legend(loc="best", fontsize=7, ncol=2)
+        fig.tight_layout()
+        fig.savefig(out_dir / "stages.png", dpi=100)
+        plt.close(fig)
+        charts["stages"] = "stages.png"
+    return charts
+
+
+# --------------------------------------------------------------------------- report.md
+
+
+def write_report(out_dir: "str | Path", rows: Sequence[Mapping[str, Any]], meta: Mapping[str, Any]) -> Dict[str, str]:
+    """Write results.json, results.csv, the charts and report.md into ``out_dir``; return name -> path.
+
+    ``rows``: :func:`segstereo.evaluation.run_evaluation`'s rows (with
+    figures when the evaluation had ``figures_dir = out_dir``). ``meta``: the
+    run's description (command, date, commit, machine, jobs, ...), stored in
+    results.json and printed at the top of report.md.
+    """
+    from .evaluation import RATIO_KEYS, ratios_vs, summarise
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = list(rows)
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    means = summarise(rows)
+    ratios = ratios_vs(means, "sgbm")
+    charts = _charts(out, rows, methods)
+
+    with open(out / "results.json", "w") as fh:
+        # NaN (nothing evaluated) becomes null: strict JSON has no NaN.
+        json.dump(_nan_to_none({"meta": dict(meta), "rows": rows, "means": means, "ratios": ratios,
+                                "charts": charts}), fh, indent=2, allow_nan=False)
+    (out / "results.csv").write_text(_csv_text(rows))
+
+    units = "full-resolution pixels" if meta.get("full_resolution_units") else "each scene's own pixels"
+    jobs = meta.get("jobs")
+    L: List[str] = ["# segstereo evaluation report", ""]
+    L += [f"- command: `{meta.get('command', '')}`", f"- date: {meta.get('date', '')}",
+          f"- commit: {meta.get('commit') or 'unknown'}"]
+    mach = meta.get("machine") or {}
+    if mach:
+        ram = mach.get("ram_gb")
+        L.append(f"- machine: {mach.get('cpu')}, {mach.get('nproc')} logical cores, "
+                 f"{'%.1f GB RAM' % ram if ram else 'RAM unknown'}, {mach.get('os')}, Python {mach.get('python')}")
+    L.append(f"- methods: {', '.join(methods)}; scenes: {len(dict.fromkeys((r['dataset'], r['scene']) for r in rows))}")
+    L.append(f"- errors in {units}; metrics as in docs/METRICS.md; means are unweighted over the scenes "
+             f"with ground truth")
+    if jobs and jobs > 1:
+        L.append(f"- **timing:** {jobs} scenes ran in parallel processes that share the machine, so times "
+                 f"(and the time ratios) are indicative only; rerun with `--jobs 1` for timing-grade numbers")
+    else:
+        L.append("- timing: one scene at a time (`--jobs 1`); methods single-threaded")
+    L.append("- peak memory: the increase of the process's peak RSS during the method call (MB)")
+    L.append("")
+
+    L += ["## Means per dataset and method", ""]
+    header = ["dataset", "method", "scenes", "MP"] + [metric_label(k) for k, _ in _TABLE_METRICS] + \
+             ["seconds", "peak MB"]
+    body = []
+    for m in means:
+        mt = m["metrics"] or {}
+        body.append([m["dataset"], m["method"], str(m["scenes"]), _f(m["megapixels"], "{:.2f}")]
+                    + [_f(mt.get(k), fmt) for k, fmt in _TABLE_METRICS]
+                    + [_f(m["seconds"], "{:.3f}"), _f(m["peak_mb"], "{:.0f}")])
+    L += _md_table(header, body, align_left=2) + [""]
+
+    if ratios:
+        L += ["## Ratios against sgbm", "",
+              "mean(method) / mean(sgbm) per dataset (a ratio of means); below 1 is better for every column.", ""]
+        body = [[r["dataset"], r["method"]] + [_f(r["ratios"][k], "{:.2f}") for k, _ in RATIO_KEYS] for r in ratios]
+        L += _md_table(["dataset", "method"] + [label for _, label in RATIO_KEYS], body, align_left=2) + [""]
+
+    stages = _stages(rows)
+    if stages:
+        L += ["## Time per stage", "", "Mean milliseconds per scene, as the methods report them.", ""]
+        body = []
+        for m in means:
+            if m["timings"]:
+                body.append([m["dataset"], m["method"]] + [_f(m["timings"].get(s), "{:.1f}") for s in stages])
+        L += _md_table(["dataset", "method"] + stages, body, align_left=2) + [""]
+
+    L += ["## Per scene", ""]
+    header = ["scene", "method", "size", "ndisp"] + [metric_label(k) for k, _ in _TABLE_METRICS] + \
+             ["seconds", "peak MB"]
+    body = []
+    for r in rows:
+        mt = r.get("metrics") or {}
+        body.append([f"{r['dataset']}/{r['scene']}", r["method"], f"{r['width']}x{r['height']}", str(r["ndisp"])]
+                    + [_f(mt.get(k), fmt) for k, fmt in _TABLE_METRICS]
+                    + [_f(r["seconds"], "{:.3f}"), _f(r.get("peak_mb"), "{:.0f}")])
+    L += _md_table(header, body, align_left=2) + [""]
+
+    if charts:
+        L += ["## Charts", ""]
+        for key, title in (("bad2", "bad2.0 per scene and method"), ("runtime", "runtime against megapixels"),
+                           ("stages", "time per stage")):
+            if key in charts:
+                L += [f"![{title}]({charts[key]})", ""]
+
+    if any(r.get("figures") for r in rows):
+        L += ["## Figures per scene", "",
+              f"Disparity pictures share one colour range per scene (turbo, black = invalid). Error maps: "
+              f"bad pixels (error > {meta.get('bad_threshold', 2.0)} px) red, invalid blue, good light grey, "
+              f"not evaluated dark grey.", ""]
+        by_scene: Dict[Tuple[str, str], List[Mapping[str, Any]]] = {}
+        for r in rows:
+            by_scene.setdefault((r["dataset"], r["scene"]), []).append(r)
+        for (dataset, scene), rs in by_scene.items():
+            figs0 = rs[0].get("figures") or {}
+            if not figs0:
+                continue
+            vr = rs[0].get("figure_range") or [None, None]
+            L += [f"### {dataset}/{scene}", "", f"colour range {_f(vr[0], '{:g}')} .. {_f(vr[1], '{:g}')} px", ""]
+            top = [f"![left]({figs0['left']})"] + ([f"![gt]({figs0['gt']})"] if "gt" in figs0 else [])
+            L += _md_table(["left"] + (["ground truth"] if "gt" in figs0 else []), [top]) + [""]
+            kinds = [k for k in ("disparity", "error", "segments") if any(k in (r.get("figures") or {}) for r in rs)]
+            body = [[k] + [f"![{r['method']} {k}]({r['figures'][k]})" if k in r["figures"] else "-" for r in rs]
+                    for k in kinds]
+            L += _md_table([""] + [r["method"] for r in rs], body) + [""]
+    (out / "report.md").write_text("\n".join(L))
+    files = {"json": str(out / "results.json"), "csv": str(out / "results.csv"), "markdown": str(out / "report.md")}
+    files.update({k: str(out / v) for k, v in charts.items()})
+    return files
