@@ -3,7 +3,8 @@
 Peak memory is the increase of the process's peak resident set size during
 the call: Linux's ``VmHWM`` (``/proc/self/status``) after the call minus
 ``VmRSS`` before it, with the peak first reset to the current RSS by writing
-``5`` to ``/proc/self/clear_refs``. So one process can measure call after
+``5`` to ``/proc/self/clear_refs`` (and the C heap's free memory handed back
+to the OS with glibc's ``malloc_trim``). So one process can measure call after
 call, and what earlier calls allocated and freed does not count. Where the
 reset is not possible (not Linux, or /proc is read-only) the process-lifetime
 peak is used instead (``peak_method = "lifetime"``), which is exact only in a
@@ -73,8 +74,30 @@ class Measurement:
     peak_method: str           # "clear_refs" (exact) or "lifetime" (exact only in a fresh process)
 
 
+def _trim_heap() -> None:
+    """Return the C heap's free memory to the OS (glibc malloc_trim), where there is such a call.
+
+    Otherwise memory freed before the call stays resident, the call reuses
+    it, and its peak increase looks smaller than what it needs on its own.
+    """
+    global _malloc_trim
+    if _malloc_trim is None:
+        try:
+            import ctypes
+
+            _malloc_trim = ctypes.CDLL("libc.so.6").malloc_trim
+        except (OSError, AttributeError):
+            _malloc_trim = False
+    if _malloc_trim:
+        _malloc_trim(0)
+
+
+_malloc_trim: Any = None  # cached glibc malloc_trim, or False where there is none
+
+
 def measure(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Measurement:
     """Call ``fn(*args, **kwargs)`` and measure its wall time, CPU time and peak memory increase."""
+    _trim_heap()
     exact = reset_peak()
     before = rss_mb()
     c0, t0 = time.process_time(), time.perf_counter()

@@ -23,7 +23,7 @@ import numpy as np
 from .io import read_calib, read_image, read_kitti_calib, read_kitti_disparity, read_pfm
 from .metrics import EvalResult, downsample_disparity, evaluate
 
-__all__ = ["Scene", "ScoreReference", "load_scene", "list_scenes", "evaluate_scene", "scene_layout"]
+__all__ = ["Scene", "ScoreReference", "load_scene", "list_scenes", "evaluate_scene", "scene_layout", "resize_scene"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -411,3 +411,55 @@ def list_scenes(root: PathLike, max_depth: int = 3) -> List[Path]:
         return found
 
     return walk(r, max_depth)
+
+
+def resize_scene(scene: Scene, width: int, height: int, interpolation: Optional[str] = None) -> Scene:
+    """The scene resampled to width x height, as if taken by a sensor of that size.
+
+    Images: ``interpolation`` ("cubic" when enlarging, "area" when shrinking,
+    by default) with ``segstereo._core.resize``, whose pixel centres are
+    aligned, so disparities scale by exactly ``sx = width / old width``: the
+    ground truth is resampled with "nearest" (no blending across depth edges;
+    unknown stays +inf) and multiplied by ``sx``; the mask is resampled with
+    "nearest". ``ndisp`` becomes ``ceil(ndisp * sx)``, ``scale`` ``scale * sx``
+    and a Middlebury calibration is scaled to match (focal lengths by sx, sy;
+    principal points as pixel centres move; doffs, ndisp, vmin, vmax by sx). A scene that
+    is scored against a lower-resolution reference (``score_ref``) loses its
+    ground truth. The name gets ``@WxH``. Use it to make large test pairs from
+    real ones: pixel repetition would make blocky images.
+    """
+    from . import _core
+
+    h0, w0 = scene.left.shape[:2]
+    if isinstance(width, bool) or isinstance(height, bool) or int(width) < 1 or int(height) < 1:
+        raise ValueError(f"resize_scene: size must be at least 1x1, got {width}x{height}")
+    width, height = int(width), int(height)
+    sx, sy = width / w0, height / h0
+    how = interpolation or ("area" if width * height < w0 * h0 else "cubic")
+    left = _core.resize(scene.left, width, height, how)
+    right = _core.resize(scene.right, width, height, how)
+    gt = None
+    if scene.gt is not None:
+        gt = _core.resize(scene.gt, width, height, "nearest") * np.float32(sx)
+    mask = None
+    if scene.mask is not None:
+        mask = _core.resize(scene.mask.astype(np.uint8), width, height, "nearest").astype(bool)
+    calib = None
+    if scene.calib is not None and "cam0" in scene.calib:
+        calib = dict(scene.calib)
+        for cam in ("cam0", "cam1"):
+            k = np.array(calib[cam], dtype=np.float64)
+            k[0, 0] *= sx
+            k[1, 1] *= sy
+            # Centre-aligned resampling maps x to (x + 0.5) * s - 0.5.
+            k[0, 2] = (k[0, 2] + 0.5) * sx - 0.5
+            k[1, 2] = (k[1, 2] + 0.5) * sy - 0.5
+            calib[cam] = k
+        calib.update(width=width, height=height, ndisp=int(math.ceil(calib["ndisp"] * sx)),
+                     doffs=float(calib["doffs"]) * sx)
+        for key in ("vmin", "vmax"):
+            if calib.get(key) is not None:
+                calib[key] = float(calib[key]) * sx
+    return Scene(name=f"{scene.name}@{width}x{height}", dataset=scene.dataset, path=scene.path, left=left,
+                 right=right, gt=gt, mask=mask, calib=calib, ndisp=max(1, int(math.ceil(scene.ndisp * sx - 1e-9))),
+                 scale=scene.scale * sx, score_ref=None)

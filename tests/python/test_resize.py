@@ -90,3 +90,25 @@ def test_errors():
         _core.resize(np.zeros((0, 4), np.uint8), 2, 2)
     with pytest.raises(TypeError):
         _core.resize([[1, 2], [3, 4]], 2, 2)  # not an array
+
+
+def test_resize_scene_scales_gt_ndisp_and_calib():
+    import segstereo
+    from segstereo import synth
+
+    s = synth.scene(60, 40, seed=3)
+    scene = segstereo.Scene(name="t", dataset="synth", path=segstereo.scenes.Path("."), left=s.left, right=s.right,
+                            gt=s.gt, mask=s.mask, calib=s.calib, ndisp=s.ndisp, scale=1.0)
+    big = segstereo.resize_scene(scene, 120, 80)
+    assert big.left.shape == (80, 120, 3) and big.left.dtype == np.uint8 and big.name == "t@120x80"
+    assert np.array_equal(big.gt, np.repeat(np.repeat(s.gt, 2, 0), 2, 1) * np.float32(2))
+    assert np.array_equal(big.mask, np.repeat(np.repeat(s.mask, 2, 0), 2, 1))
+    assert big.ndisp == 2 * s.ndisp and big.scale == 2.0
+    assert big.calib["cam0"][0, 0] == 2 * s.calib["cam0"][0, 0] and big.calib["width"] == 120
+    assert big.calib["cam0"][1, 2] == (s.calib["cam0"][1, 2] + 0.5) * 2 - 0.5  # pixel centres move
+    # Enlarged images are interpolated, not repeated pixels.
+    assert not np.array_equal(big.left, np.repeat(np.repeat(s.left, 2, 0), 2, 1))
+    small = segstereo.resize_scene(scene, 30, 20)
+    assert small.left.shape == (20, 30, 3) and small.ndisp == int(np.ceil(s.ndisp / 2))
+    with pytest.raises(ValueError, match="at least 1x1"):
+        segstereo.resize_scene(scene, 0, 20)
