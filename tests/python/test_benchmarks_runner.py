@@ -1,0 +1,51 @@
+"""benchmarks/run_all.py on a tiny synthetic data root: every section is written, unregistered methods are skipped."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+from segstereo import synth
+
+_RUN_ALL = Path(__file__).resolve().parents[2] / "benchmarks" / "run_all.py"
+
+
+def _load_runner():
+    spec = importlib.util.spec_from_file_location("run_all", _RUN_ALL)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_run_all_writes_every_section_and_skips_segstereo(tmp_path, capsys):
+    root = tmp_path / "data"
+    synth.write_middlebury(synth.scene(120, 80, seed=4, num_objects=3), root / "toy_Q" / "s0")
+    out = tmp_path / "docs" / "BENCHMARKS.md"
+    code = _load_runner().main(["--data", str(root), "--real-scene", "toy_Q/s0", "--sizes", "0.02", "0.05",
+                                "--repeats", "2", "--out", str(out), "--methods", "segstereo,sgbm"])
+    assert code == 0, capsys.readouterr().err
+    md = out.read_text()
+    for needle in ("# Benchmarks", "- machine:", "- commit:", "- date:", "- command:", "run_all.py",
+                   "## 1. Accuracy against SGBM", "| toy_Q | 1 |", "## 2. Scaling with resolution",
+                   "## 3. Peak memory", "## 4. Matching-stage time", "## 5. Hardware model",
+                   "Not measured: segstereo", "not available"):
+        assert needle.lower() in md.lower(), needle
+    scaling = md.split("## 2. Scaling")[1].split("## 3.")[0]
+    rows = [ln for ln in scaling.splitlines() if ln.startswith(("| synth |", "| real |"))]
+    assert len(rows) == 4  # 2 sizes x (synth, resized real)
+    assert "| synth | 173x115 |" in scaling  # size_for(0.02): 3:2 at 0.02 MP
+    assert (out.parent / "benchmarks" / "scaling.png").is_file()
+    memory = md.split("## 3. Peak memory")[1].split("## 4.")[0]
+    assert len([ln for ln in memory.splitlines() if ln.startswith(("| synth |", "| real |"))]) == 4
+
+
+def test_time_budget_skips_and_says_so(tmp_path):
+    runner = _load_runner()
+    m = runner.Measurer(repeats=1, time_budget=1.0, memory_budget_mb=1e6, log=lambda s: None)
+    m.last[("synth", "sgbm")] = {"width": 100, "height": 100, "ndisp": 10, "seconds": [0.5], "peak_mb": [1.0]}
+    res = m.run("synth", {}, "sgbm", 200, 200, 20)  # 8x the work: predicted 4 s
+    assert "skipped" in res and "time budget" in res["skipped"]
+    m2 = runner.Measurer(repeats=1, time_budget=1e6, memory_budget_mb=10, log=lambda s: None)
+    m2.last[("synth", "sgbm")] = {"width": 100, "height": 100, "ndisp": 10, "seconds": [0.1], "peak_mb": [5.0]}
+    res = m2.run("synth", {}, "sgbm", 200, 200, 10)  # 4x the pixels: predicted 20 MB
+    assert "memory budget" in res["skipped"]
