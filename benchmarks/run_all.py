@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Regenerate docs/BENCHMARKS.md from scratch on this machine: one command.
 
-    PYTHONPATH=build/dev/python python3 benchmarks/run_all.py --out docs/BENCHMARKS.md           # full (~1 h)
+    PYTHONPATH=build/dev/python python3 benchmarks/run_all.py --out docs/BENCHMARKS.md           # full (tens of minutes)
     PYTHONPATH=build/dev/python python3 benchmarks/run_all.py --quick --out docs/BENCHMARKS.md   # a few minutes
 
 Sections (docs/REPORTS.md describes each):
@@ -207,7 +207,10 @@ def scaling_markdown(records: List[Dict[str, Any]], meths: List[str], real, real
          f"`segstereo.resize_scene` (cubic images when enlarging, area when shrinking; ground truth nearest "
          f"x scale; ndisp x scale). Time budget per call {time_budget:.0f} s: a size whose predicted time "
          f"(the previous size's, scaled by pixels x ndisp) is larger is skipped. bad2.0 is in each input's own "
-         f"pixels (non-occluded).", ""]
+         f"pixels (non-occluded). A resized real pair has no detail beyond the original's (cubic interpolation "
+         f"only smooths), and its bad2.0 counts in the resized pixels, so on *real* the accuracy at large sizes "
+         f"measures robustness to smooth, weakly textured images rather than what a real high-resolution sensor "
+         f"would give; *synth* renders every size with full detail.", ""]
     others = [m for m in meths if m != "sgbm"]
     header = ["input", "size", "MP", "ndisp"]
     for m in meths:

@@ -87,10 +87,9 @@ def evaluate_scene_dir(scene_dir: "str | os.PathLike[str]", config: EvalConfig) 
             peak_mb=m.peak_increase_mb, rss_before_mb=m.rss_before_mb, peak_method=m.peak_method,
             timings=result.timings, stats=result.stats, has_labels=result.labels is not None, metrics=metrics))
         if config.figures_dir is not None:
-            results[name] = result
-        else:
-            del result  # free a large map before the next method is measured
-        m = None
+            results[name] = result  # the figures need every method's maps
+        # Drop this call's references so a large map is freed before the next method is measured.
+        del m, result
     if config.figures_dir is not None:
         from .report import scene_figures  # matplotlib is only needed for reports
 

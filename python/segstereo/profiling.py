@@ -14,6 +14,7 @@ fresh process.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import os
 import platform
 import resource
@@ -74,25 +75,26 @@ class Measurement:
     peak_method: str           # "clear_refs" (exact) or "lifetime" (exact only in a fresh process)
 
 
+@functools.lru_cache(maxsize=1)
+def _malloc_trim() -> Optional[Callable[[int], int]]:
+    """glibc's malloc_trim, or None where there is no such call (looked up once)."""
+    try:
+        import ctypes
+
+        return ctypes.CDLL("libc.so.6").malloc_trim
+    except (OSError, AttributeError):
+        return None
+
+
 def _trim_heap() -> None:
     """Return the C heap's free memory to the OS (glibc malloc_trim), where there is such a call.
 
     Otherwise memory freed before the call stays resident, the call reuses
     it, and its peak increase looks smaller than what it needs on its own.
     """
-    global _malloc_trim
-    if _malloc_trim is None:
-        try:
-            import ctypes
-
-            _malloc_trim = ctypes.CDLL("libc.so.6").malloc_trim
-        except (OSError, AttributeError):
-            _malloc_trim = False
-    if _malloc_trim:
-        _malloc_trim(0)
-
-
-_malloc_trim: Any = None  # cached glibc malloc_trim, or False where there is none
+    trim = _malloc_trim()
+    if trim is not None:
+        trim(0)
 
 
 def measure(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Measurement:

@@ -440,3 +440,20 @@ def test_machine_info_and_git_commit():
     info = profiling.machine_info()
     assert info["nproc"] >= 1 and isinstance(info["cpu"], str)
     assert profiling.git_commit("/") is None or isinstance(profiling.git_commit("/"), str)
+
+
+def test_scene_without_ground_truth(tmp_path, capsys):
+    synth_mod.write_middlebury(synth_mod.scene(80, 60, seed=1), tmp_path / "d" / "nogt")
+    (tmp_path / "d" / "nogt" / "disp0GT.pfm").unlink()
+    out = tmp_path / "rep"
+    code, _, err = run_cli(["eval", tmp_path / "d", "--report", out], capsys)
+    assert code == 0, err
+    data = json.loads((out / "results.json").read_text())
+    row = data["rows"][0]
+    assert row["metrics"] is None and set(row["figures"]) == {"left", "disparity"}
+    s = segstereo.load_scene(tmp_path / "d" / "nogt")
+    assert row["figure_range"] == [0.0, float(s.ndisp)]  # no gt: 0..ndisp
+    assert data["means"][0]["metrics"] is None and data["means"][0]["scenes"] == 0
+    line = next(ln for ln in (out / "report.md").read_text().splitlines() if ln.startswith("| d/nogt | sgbm |"))
+    assert "| - |" in line
+    assert not (out / "bad2.png").exists()  # nothing to chart
