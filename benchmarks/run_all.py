@@ -390,6 +390,8 @@ def main(argv: Optional[List[str]] = None) -> int:
         return 2
 
     started = datetime.datetime.now().astimezone()
+    # Before anything is written: the run's own outputs (this file, the chart) would mark the tree dirty.
+    commit = profiling.git_commit(REPO) or "unknown"
     load_before = os.getloadavg()
     command = "PYTHONPATH=" + os.environ.get("PYTHONPATH", "") + " python3 " + " ".join(
         shlex.quote(a) for a in [os.path.relpath(__file__, REPO)] + (sys.argv[1:] if argv is None else argv))
@@ -423,7 +425,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     ram = machine["ram_gb"]
     head += [f"- machine: {machine['cpu']}, {machine['nproc']} logical cores (nproc), "
              f"{'%.1f GB' % ram if ram else '?'} RAM, {machine['os']}, Python {machine['python']}",
-             f"- commit: {profiling.git_commit(REPO) or 'unknown'}",
+             f"- commit: {commit}",
              f"- date: {started.isoformat(timespec='seconds')} (took {(finished - started).total_seconds() / 60:.1f} min)",
              f"- command: `{command}`",
              f"- load average (1 min) before / after: {load_before[0]:.2f} / {load_after[0]:.2f} "
