@@ -42,7 +42,6 @@ import time
 from pathlib import Path
 from typing import Any, Dict, List, Optional
 
-import segstereo
 from segstereo import cli, evaluation, methods, profiling
 from segstereo.scenes import list_scenes, load_scene
 

@@ -30,7 +30,8 @@ from . import methods as _methods
 from . import profiling
 from .scenes import load_scene
 
-__all__ = ["EvalConfig", "evaluate_scene_dir", "run_evaluation", "ProgressBar", "default_jobs"]
+__all__ = ["EvalConfig", "evaluate_scene_dir", "run_evaluation", "summarise", "ratios_vs", "ProgressBar", "default_jobs",
+           "RATIO_KEYS"]
 
 
 @dataclasses.dataclass(frozen=True)

@@ -375,7 +375,6 @@ def test_missing_matcher_module_is_skipped_but_broken_one_raises(monkeypatch, cl
     assert "sgbm" in methods.available_methods()
     monkeypatch.setattr(methods, "_PROVIDERS", ["segstereo.tests_broken_provider"])
     import sys
-    import types
 
     class Finder:  # a provider module that exists but fails to import one of its own dependencies
         @staticmethod
@@ -387,7 +386,6 @@ def test_missing_matcher_module_is_skipped_but_broken_one_raises(monkeypatch, cl
     monkeypatch.setattr(sys, "meta_path", [Finder()] + sys.meta_path)
     with pytest.raises(ModuleNotFoundError, match="some_dependency"):
         methods.available_methods()
-    del types
 
 
 # --------------------------------------------------------------------------- pictures and measurement
