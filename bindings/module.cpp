@@ -11,6 +11,7 @@ void BindEvaluate(py::module_& m);
 void BindSgbm(py::module_& m);
 void BindMatch(py::module_& m);
 void BindSynth(py::module_& m);  // synth.cpp
+void BindResize(py::module_& m);
 }  // namespace segstereo::py_bind
 
 PYBIND11_MODULE(_core, m) {
@@ -21,4 +22,5 @@ PYBIND11_MODULE(_core, m) {
   segstereo::py_bind::BindSgbm(m);
   segstereo::py_bind::BindMatch(m);
   segstereo::py_bind::BindSynth(m);
+  segstereo::py_bind::BindResize(m);
 }
