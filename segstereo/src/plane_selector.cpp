@@ -158,6 +158,9 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
       // Local search around the (new) plane, coarse to fine.
       if (o.refine_area >= 0 && units[i].area >= o.refine_area && pl[i].valid) {
         const Segment& sg = units[i];
+        // Like the neighbour candidates, a unit with a plane of its own moves
+        // only for a clearly lower cost; the others for any real improvement.
+        const double keep = reliable[i] && !changed[i] ? o.keep_ratio : 1.0 - o.refine_margin;
         const double ex = std::max(1, sg.width()), ey = std::max(1, sg.height());
         for (double delta = o.refine_step; delta >= o.refine_min_step * 0.999; delta *= 0.5) {
           bool improved = true;
@@ -181,7 +184,7 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
                 q.fronto = false;
               }
               const double c = cost(i, q);
-              if (c < own[i] * (1.0 - o.refine_margin) - 1e-9) {
+              if (c < own[i] * keep - 1e-9) {
                 pl[i] = q;
                 own[i] = c;
                 changed[i] = true;

@@ -130,6 +130,7 @@ TEST(PlaneSmoothing, PoolsAgreeingNeighboursAndNotAcrossDepthEdges) {
   PlaneFitOptions po;
   po.min_points_slanted = 1000;  // keep the fits fronto-parallel
   PlaneSmoothingOptions so;
+  so.passes = 1;
   so.neighbour_weight = 1.0;
   std::vector<Plane> out = planes;
   SmoothPlanes(units, graph, support, so, po, &out);

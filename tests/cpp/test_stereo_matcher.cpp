@@ -112,9 +112,13 @@ TEST(StereoMatcher, ResultHoldsLabelsTimingsAndStats) {
       const float d = r.disparity.at(x, y), c = r.confidence.at(x, y);
       EXPECT_GE(c, 0.f);
       EXPECT_LE(c, 1.f);
-      if (!std::isfinite(d)) EXPECT_EQ(c, 0.f);
+      if (!std::isfinite(d)) {
+        EXPECT_EQ(c, 0.f);
+      }
       const Plane& p = r.planes[static_cast<std::size_t>(r.labels.at(x, y))];
-      if (p.valid) EXPECT_NEAR(d, std::clamp(p(x, y), 0.0, static_cast<double>(s.ndisp)), 1e-3);
+      if (p.valid) {
+        EXPECT_NEAR(d, std::clamp(p(x, y), 0.0, static_cast<double>(s.ndisp)), 1e-3);
+      }
     }
 }
 
