@@ -13,6 +13,8 @@ import sys
 
 # Subcommand modules, in the order ``segstereo --help`` lists them.
 COMMANDS = [
+    "demo",
+    "match",
     "eval",
     "synth",
 ]

@@ -121,3 +121,32 @@ def match(left: np.ndarray, right: np.ndarray, ndisp: float | None = None, min_d
     out = _core._match(left, right, opts)
     return MatchResult(disparity=out["disparity"], confidence=out["confidence"], labels=out["labels"], right_labels=out["right_labels"],
                        timings=dict(out["timings"]), stats=dict(out["stats"]), segments=dict(out["segments"]))
+
+
+def _registry_defaults() -> dict[str, Any]:
+    """Every match option with its default (the method registry converts -O
+    NAME=VALUE strings to the default's type)."""
+    base = _core.MatcherOptions()
+    out: dict[str, Any] = {}
+    for name, group in _INDEX.items():
+        if name in ("min_disparity", "max_disparity"):
+            continue  # the scene's ndisp bounds the search
+        value = getattr(base if group is None else getattr(base, group), name)
+        out[name] = value.name if name == "correspondence" else value
+    return out
+
+
+def _segstereo_method(scene, **options: Any) -> MatchResult:
+    # Reports draw the segment overlay from the labels.
+    options.setdefault("keep_labels", True)
+    return match(scene.left, scene.right, ndisp=int(scene.ndisp), min_disparity=0.0, **options)
+
+
+def _register() -> None:
+    from .methods import register_method
+
+    register_method("segstereo", _segstereo_method, options=_registry_defaults(), replace=True,
+                    description="segment-based matcher (segstereo.match)")
+
+
+_register()

@@ -102,25 +102,11 @@ def register_method(name: str, fn: MethodFn, *, replace: bool = False, options: 
 def _load_providers() -> None:
     for module in _PROVIDERS:
         try:
-            mod = importlib.import_module(module)
+            importlib.import_module(module)  # importing it registers its methods
         except ModuleNotFoundError as e:
             if e.name is not None and (e.name == module or module.startswith(e.name + ".")):
                 continue  # not installed on this branch/build: its methods are simply absent
             raise
-        if module == "segstereo.matching" and "segstereo" not in _REGISTRY and hasattr(mod, "match"):
-            # The matcher module may register itself; if it only provides
-            # match(), adapt it here so "segstereo" and "both" work either way.
-            register_method("segstereo", _make_match_method(mod.match),
-                            options={"threads": 1, "keep_labels": True},
-                            description="segment-based matcher (segstereo.match)")
-
-
-def _make_match_method(match: Callable[..., Any]) -> MethodFn:
-    def _segstereo(scene, **options):
-        options.setdefault("keep_labels", True)  # reports draw the segment overlay from them
-        return match(scene.left, scene.right, ndisp=int(scene.ndisp), min_disparity=0, **options)
-
-    return _segstereo
 
 
 def available_methods() -> List[str]:

@@ -17,7 +17,7 @@ def _load_runner():
     return mod
 
 
-def test_run_all_writes_every_section_and_skips_segstereo(tmp_path, capsys):
+def test_run_all_writes_every_section(tmp_path, capsys):
     root = tmp_path / "data"
     synth.write_middlebury(synth.scene(120, 80, seed=4, num_objects=3), root / "toy_Q" / "s0")
     out = tmp_path / "docs" / "BENCHMARKS.md"
@@ -27,12 +27,13 @@ def test_run_all_writes_every_section_and_skips_segstereo(tmp_path, capsys):
     md = out.read_text()
     for needle in ("# Benchmarks", "- machine:", "- commit:", "- date:", "- command:", "run_all.py",
                    "## 1. Accuracy against SGBM", "| toy_Q | 1 |", "## 2. Scaling with resolution",
-                   "## 3. Peak memory", "## 4. Matching-stage time", "## 5. Hardware model",
-                   "Not measured: segstereo", "not available"):
+                   "## 3. Peak memory", "## 4. Matching-stage time", "## 5. Hardware model", "| segstereo |"):
         assert needle.lower() in md.lower(), needle
     scaling = md.split("## 2. Scaling")[1].split("## 3.")[0]
     rows = [ln for ln in scaling.splitlines() if ln.startswith(("| synth |", "| real |"))]
-    assert len(rows) == 4  # 2 sizes x (synth, resized real)
+    # 2 sizes x (synth, resized real) in the time table, and again in segstereo's per-stage table.
+    assert len(rows) == 8
+    assert len([ln for ln in rows if "| segstereo |" in ln]) == 4
     assert "| synth | 173x115 |" in scaling  # size_for(0.02): 3:2 at 0.02 MP
     assert (out.parent / "benchmarks" / "scaling.png").is_file()
     memory = md.split("## 3. Peak memory")[1].split("## 4.")[0]

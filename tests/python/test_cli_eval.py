@@ -114,16 +114,16 @@ def clean_registry(monkeypatch):
 def test_registry(clean_registry):
     assert "sgbm" in methods.available_methods()
     assert methods.resolve_methods("sgbm") == ["sgbm"]
-    with pytest.raises(ValueError, match="segstereo"):
-        methods.resolve_methods("both")  # the matcher is not registered yet
-    fake = lambda scene: np.zeros(scene.left.shape[:2], np.float32)  # noqa: E731
-    methods.register_method("segstereo", fake)
     assert methods.resolve_methods("both") == ["segstereo", "sgbm"]
     assert methods.resolve_methods("sgbm, segstereo,sgbm") == ["sgbm", "segstereo"]
-    assert methods.get_method("segstereo") is fake
+    with pytest.raises(ValueError, match="no_such"):
+        methods.resolve_methods("no_such")
+    fake = lambda scene: np.zeros(scene.left.shape[:2], np.float32)  # noqa: E731
+    methods.register_method("fake", fake)
+    assert methods.get_method("fake") is fake
     with pytest.raises(ValueError, match="already registered"):
-        methods.register_method("segstereo", lambda s: None)
-    methods.register_method("segstereo", fake)  # the same function again is fine
+        methods.register_method("fake", lambda s: None)
+    methods.register_method("fake", fake)  # the same function again is fine
     with pytest.raises(ValueError):
         methods.register_method("both", fake)
     with pytest.raises(TypeError):
@@ -131,7 +131,9 @@ def test_registry(clean_registry):
 
 
 def test_eval_both_runs_each_method(tmp_path, capsys, clean_registry):
-    methods.register_method("segstereo", lambda scene: np.full(scene.left.shape[:2], np.inf, np.float32))
+    # A stand-in for the matcher, so the row's numbers are known.
+    methods.register_method("segstereo", lambda scene: np.full(scene.left.shape[:2], np.inf, np.float32),
+                            replace=True)
     scene = make_scene(tmp_path / "t_Q" / "s")
     code, out, err = run_cli(["eval", "--method", "both", str(scene)], capsys)
     assert code == 0, err

@@ -346,29 +346,6 @@ def test_registry_keeps_its_api_and_declares_options(clean_registry):
         methods.parse_option_value("n", 3, "3.5")
 
 
-def test_matcher_module_is_adapted_when_it_only_provides_match(monkeypatch, clean_registry):
-    import sys
-    import types
-
-    calls = []
-    fake = types.ModuleType("segstereo.matching")
-
-    def match(left, right, ndisp=None, min_disparity=0, **options):
-        calls.append((ndisp, min_disparity, options))
-        return types.SimpleNamespace(disparity=np.zeros(left.shape[:2], np.float32), labels=None,
-                                     timings={"total": 1.0}, stats={})
-
-    fake.match = match
-    monkeypatch.setitem(sys.modules, "segstereo.matching", fake)
-    methods._REGISTRY.pop("segstereo", None)
-    assert methods.resolve_methods("both") == ["segstereo", "sgbm"]
-    scene = segstereo.Scene(name="s", dataset="d", path=Path("."), left=np.zeros((6, 8), np.uint8),
-                            right=np.zeros((6, 8), np.uint8), gt=None, mask=None, calib=None, ndisp=16, scale=1.0)
-    r = methods.run_method("segstereo", scene, {"threads": "1"})
-    assert r.timings == {"total": 1.0} and r.labels is None
-    assert calls == [(16, 0, {"threads": 1, "keep_labels": True})]
-
-
 def test_missing_matcher_module_is_skipped_but_broken_one_raises(monkeypatch, clean_registry):
     methods._REGISTRY.pop("segstereo", None)
     monkeypatch.setattr(methods, "_PROVIDERS", ["segstereo.no_such_provider_module"])

@@ -1,0 +1,52 @@
+"""``segstereo demo``: the main job on the default input.
+
+Renders a synthetic scene (segstereo synth; exact ground truth) into a
+temporary folder in the Middlebury 2014 layout and evaluates segstereo and
+OpenCV's StereoSGBM on it side by side (segstereo eval --method both).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+
+from .. import synth as _synth
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "demo",
+        help="run segstereo and SGBM on a generated scene and print their metrics side by side",
+        description="Render a synthetic scene with exact ground truth (default 1280x960) and evaluate "
+                    "segstereo beside OpenCV's StereoSGBM on it; or evaluate a scene folder you give.",
+    )
+    p.add_argument("scene", nargs="?", default=None, help="a scene folder to use instead of a synthetic one")
+    p.add_argument("--width", type=int, default=1280)
+    p.add_argument("--height", type=int, default=960)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--keep", metavar="DIR", default=None, help="write the synthetic scene to DIR and keep it")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from . import eval as _eval  # the eval command does the work
+    from ..cli import build_parser
+
+    def evaluate(path: str) -> int:
+        eval_args = build_parser().parse_args(["eval", "--method", "both", "--jobs", "1", path])
+        return _eval.run(eval_args)
+
+    if args.scene:
+        return evaluate(args.scene)
+    s = _synth.scene(args.width, args.height, args.seed)
+    if args.keep:
+        _synth.write_middlebury(s, args.keep)
+        print(f"segstereo demo: synthetic {args.width}x{args.height} scene (seed {args.seed}) in {args.keep}")
+        return evaluate(args.keep)
+    with tempfile.TemporaryDirectory(prefix="segstereo-demo-") as tmp:
+        path = os.path.join(tmp, f"synth_{args.width}x{args.height}_seed{args.seed}")
+        _synth.write_middlebury(s, path)
+        print(f"segstereo demo: synthetic {args.width}x{args.height} scene (seed {args.seed}), "
+              f"ndisp {s.ndisp}, exact ground truth")
+        return evaluate(path)

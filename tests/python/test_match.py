@@ -1,0 +1,189 @@
+"""segstereo.match, the segstereo method and the match/demo commands."""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import segstereo
+import segstereo.synth
+from segstereo import cli, matching, methods
+
+from conftest import data_path
+
+
+@pytest.fixture(scope="module")
+def pair():
+    return segstereo.synth.scene(320, 240, seed=3, num_objects=4)
+
+
+def test_result_shapes_and_contents(pair):
+    r = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, keep_labels=True, keep_confidence=True)
+    assert r.disparity.shape == (240, 320) and r.disparity.dtype == np.float32
+    assert r.valid.dtype == bool and r.valid.mean() > 0.95
+    assert r.labels.shape == (240, 320) and r.labels.dtype == np.int32
+    assert r.right_labels.shape == (240, 320)
+    assert r.confidence.shape == (240, 320) and 0 <= r.confidence.min() and r.confidence.max() <= 1
+    assert set(r.timings) >= {"segmentation", "matching", "graph", "selection", "painting", "total"}
+    assert r.timings["total"] >= r.timings["segmentation"] > 0
+    assert r.stats["left_segments"] == len(r.segments["group"]) == r.labels.max() + 1
+    finite = r.disparity[r.valid]
+    assert finite.min() >= 0 and finite.max() <= pair.ndisp
+    m = segstereo.evaluate(r.disparity, pair.gt, pair.mask)
+    assert m.bad2_0 < 2.0  # a few textured planes: near exact
+
+
+def test_labels_and_confidence_are_off_by_default(pair):
+    r = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp)
+    assert r.labels is None and r.right_labels is None and r.confidence is None
+
+
+def test_paint_agrees_with_the_segment_planes(pair):
+    r = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, keep_labels=True)
+    yy, xx = np.mgrid[0:240, 0:320]
+    p = r.segments["plane"][r.labels]
+    painted = np.clip(p[..., 0] * xx + p[..., 1] * yy + p[..., 2], 0, pair.ndisp)
+    ok = np.isfinite(painted)
+    np.testing.assert_allclose(r.disparity[ok], painted[ok], atol=1e-3)
+    assert np.all(np.isinf(r.disparity[~ok]))
+
+
+def test_non_contiguous_inputs_give_the_same_result(pair):
+    left_flipped = pair.left[::-1]  # negative row stride: used as is
+    right_flipped = pair.right[::-1]
+    a = segstereo.match(left_flipped, right_flipped, ndisp=pair.ndisp).disparity
+    b = segstereo.match(np.ascontiguousarray(left_flipped), np.ascontiguousarray(right_flipped),
+                        ndisp=pair.ndisp).disparity
+    np.testing.assert_array_equal(a, b)
+    rgba_l = np.dstack([pair.left, np.full((240, 320), 255, np.uint8)])
+    rgba_r = np.dstack([pair.right, np.zeros((240, 320), np.uint8)])
+    c = segstereo.match(rgba_l[..., :3], rgba_r[..., :3], ndisp=pair.ndisp).disparity  # channel slice: copied
+    d = segstereo.match(rgba_l, rgba_r, ndisp=pair.ndisp).disparity  # alpha dropped
+    e = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp).disparity
+    np.testing.assert_array_equal(c, e)
+    np.testing.assert_array_equal(d, e)
+
+
+def test_uint16_input_matches_like_uint8(pair):
+    a = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp).disparity
+    b = segstereo.match(pair.left.astype(np.uint16) * 257, pair.right.astype(np.uint16) * 257,
+                        ndisp=pair.ndisp).disparity
+    # Thresholds scale exactly with the range; only the smoothing's integer
+    # rounding differs, so the two agree almost everywhere and score alike.
+    both = np.isfinite(a) & np.isfinite(b)
+    assert np.mean(np.abs(a[both] - b[both]) < 0.5) > 0.85
+    ma, mb = segstereo.evaluate(a, pair.gt, pair.mask), segstereo.evaluate(b, pair.gt, pair.mask)
+    assert abs(ma.bad1_0 - mb.bad1_0) < 2.0
+
+
+def test_threads_do_not_change_the_output(pair):
+    a = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, threads=1).disparity
+    b = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, threads=2).disparity
+    np.testing.assert_array_equal(a, b)
+
+
+def test_releases_the_gil(pair):
+    big = segstereo.synth.scene(1200, 900, seed=1)
+    ticks = []
+    done = threading.Event()
+
+    def spin():
+        while not done.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    t = threading.Thread(target=spin)
+    t.start()
+    start = time.perf_counter()
+    segstereo.match(big.left, big.right, ndisp=big.ndisp, threads=1)
+    stop = time.perf_counter()
+    done.set()
+    t.join()
+    during = [x for x in ticks if start < x < stop]
+    # The other thread kept running while the C++ code worked.
+    assert len(during) > 5, (len(during), stop - start)
+
+
+def test_bad_input_raises_clear_errors(pair):
+    with pytest.raises(ValueError, match="same size"):
+        segstereo.match(pair.left, pair.right[:-1])
+    with pytest.raises(ValueError, match="same channel count"):
+        segstereo.match(pair.left, pair.right[..., 0])
+    with pytest.raises(TypeError, match="dtype"):
+        segstereo.match(pair.left.astype(np.float32), pair.right.astype(np.float32))
+    with pytest.raises(TypeError, match="numpy array"):
+        segstereo.match([[1, 2]], pair.right)
+    with pytest.raises(ValueError, match="empty"):
+        segstereo.match(np.zeros((0, 5, 3), np.uint8), np.zeros((0, 5, 3), np.uint8))
+    with pytest.raises(TypeError, match="unknown option"):
+        segstereo.match(pair.left, pair.right, no_such_option=1)
+    with pytest.raises(ValueError, match="ndisp"):
+        segstereo.match(pair.left, pair.right, ndisp=-3)
+    with pytest.raises(ValueError, match="min_disparity"):
+        segstereo.match(pair.left, pair.right, min_disparity=math.nan)
+    with pytest.raises(ValueError, match="sampled_rows"):
+        segstereo.match(pair.left, pair.right, sampled_rows=0)
+    with pytest.raises(ValueError, match="correspondence"):
+        segstereo.match(pair.left, pair.right, correspondence="magic")
+    with pytest.raises(TypeError):
+        segstereo.match(pair.left, pair.right, sampled_rows="many")
+    one = np.full((1, 1, 3), 9, np.uint8)
+    assert segstereo.match(one, one).disparity.shape == (1, 1)
+
+
+def test_options_reach_the_matcher(pair):
+    opts = matching.make_options(ndisp=40, min_disparity=2, sampled_rows=17, select_passes=0, colour=False)
+    assert opts.min_disparity == 2 and opts.max_disparity == 42
+    assert opts.sampled_rows == 17 and opts.selection.select_passes == 0 and opts.segmenter.colour is False
+    assert "candidates" in matching.option_names() and "edge_candidates" in matching.option_names()
+    r = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, correspondence="descriptor")
+    assert r.disparity.shape == (240, 320)
+
+
+def test_segstereo_is_a_registered_method(pair):
+    assert "segstereo" in methods.available_methods()
+    info = methods.method_info("segstereo")
+    assert "sampled_rows" in info.options and "max_disparity" not in info.options
+
+
+def test_match_command_writes_pfm_and_png(tmp_path, capsys):
+    s = segstereo.synth.scene(200, 150, seed=2)
+    segstereo.synth.write_middlebury(s, tmp_path / "scene")
+    out = tmp_path / "d.pfm"
+    png = tmp_path / "d.png"
+    code = cli.main(["match", str(tmp_path / "scene" / "im0.png"), str(tmp_path / "scene" / "im1.png"),
+                     "-o", str(out), "--png", str(png), "--calib", str(tmp_path / "scene" / "calib.txt"),
+                     "-O", "sampled_rows=100"])
+    assert code == 0
+    assert "segstereo match: 200x150" in capsys.readouterr().out
+    disp = segstereo.read_pfm(str(out))
+    assert disp.shape == (150, 200)
+    m = segstereo.evaluate(disp, s.gt, s.mask)
+    assert m.bad2_0 < 10
+    picture = segstereo.read_image(str(png))
+    assert picture.shape == (150, 200, 3)
+    assert cli.main(["match", str(tmp_path / "nope.png"), str(tmp_path / "nope.png"), "-o", str(out)]) == 2
+    assert cli.main(["match", str(tmp_path / "scene" / "im0.png"), str(tmp_path / "scene" / "im1.png"),
+                     "-o", str(out), "-O", "bogus=1"]) == 2
+    err = capsys.readouterr().err
+    assert "bogus" in err and "Traceback" not in err
+
+
+def test_demo_prints_both_methods(capsys):
+    assert cli.main(["demo", "--width", "240", "--height", "180"]) == 0
+    out = capsys.readouterr().out
+    assert "segstereo" in out and "sgbm" in out and "mean" in out
+
+
+def test_real_pair_beats_a_fronto_guess():
+    scene = segstereo.load_scene(str(data_path("middlebury2014_Q/Teddy")))
+    r = segstereo.match(scene.left, scene.right, ndisp=scene.ndisp)
+    m = scene.score(r.disparity) if hasattr(scene, "score") else segstereo.evaluate_scene(scene, r.disparity)
+    flat = np.full_like(r.disparity, float(np.median(r.disparity[r.valid])))
+    m_flat = segstereo.evaluate_scene(scene, flat)
+    assert m.bad2_0 < 0.5 * m_flat.bad2_0
+    assert m.bad2_0 < 15
