@@ -23,7 +23,7 @@ LineFilter::LineFilter(int width, int in_channels, PixelType type, bool colour, 
   const std::size_t w = static_cast<std::size_t>(width_);
   if (radius_ > 0) {
     ring_.assign(static_cast<std::size_t>(ring_rows_) * channels_ * w, 0);
-    vsum_.assign(w + 2 * static_cast<std::size_t>(radius_), 0);
+    vsum_.assign((w + 2 * static_cast<std::size_t>(radius_)) * channels_, 0);
   }
   out_.assign(static_cast<std::size_t>(channels_) * w, 0);
 }
@@ -57,8 +57,10 @@ template <class T>
 void LineFilter::Reduce(const T* row, std::uint16_t* dst) const {
   const int w = width_;
   const int ic = in_channels_;
-  if (ic == 1) {
-    for (int x = 0; x < w; ++x) dst[x] = row[x];
+  if (ic == channels_) {
+    // Grey, or colour from RGB: a widening copy.
+    const int n = w * ic;
+    for (int i = 0; i < n; ++i) dst[i] = row[i];
   } else if (channels_ == 1) {
     // Grey in integers; the weights 1-2-1 keep it exact in 2 extra bits.
     for (int x = 0; x < w; ++x) {
@@ -66,15 +68,13 @@ void LineFilter::Reduce(const T* row, std::uint16_t* dst) const {
       dst[x] = static_cast<std::uint16_t>((static_cast<unsigned>(p[0]) + 2u * p[1] + p[2] + 2u) >> 2);
     }
   } else {
-    // Colour: planar work rows (one array per channel) for the run detector.
-    std::uint16_t* d0 = dst;
-    std::uint16_t* d1 = dst + w;
-    std::uint16_t* d2 = dst + 2 * static_cast<std::size_t>(w);
+    // Colour from RGBA: drop alpha.
     for (int x = 0; x < w; ++x) {
       const T* p = row + static_cast<std::size_t>(x) * ic;
-      d0[x] = p[0];
-      d1[x] = p[1];
-      d2[x] = p[2];
+      std::uint16_t* d = dst + 3 * static_cast<std::size_t>(x);
+      d[0] = p[0];
+      d[1] = p[1];
+      d[2] = p[2];
     }
   }
 }
@@ -88,7 +88,7 @@ bool LineFilter::PushImpl(const T* row) {
     return true;
   }
   // The ring slot's channel planes are contiguous, so Reduce writes them all.
-  Reduce(row, RingRow(rows_in_, 0));
+  Reduce(row, RingRow(rows_in_));
   ++rows_in_;
   if (rows_in_ - 1 < radius_) return false;  // row y needs rows up to y + r
   Produce(next_out_++);
@@ -103,39 +103,53 @@ bool LineFilter::Flush() {
 }
 
 void LineFilter::Produce(int y) {
-  const int r = radius_;
-  const int last = rows_in_ - 1;
-  const int w = width_;
   // Source rows y-r .. y+r, replicated at the top and (when flushing) the bottom.
+  const int last = rows_in_ - 1;
   int src[5];
-  for (int i = -r; i <= r; ++i) src[i + r] = std::clamp(y + i, 0, last);
-  std::uint32_t* v = vsum_.data() + r;  // v[-r .. w-1+r] valid
-  for (int c = 0; c < channels_; ++c) {
-    std::uint16_t* o = out_.data() + static_cast<std::size_t>(c) * w;
-    if (r == 1) {
-      const std::uint16_t* a = RingRow(src[0], c);
-      const std::uint16_t* b = RingRow(src[1], c);
-      const std::uint16_t* d = RingRow(src[2], c);
-      for (int x = 0; x < w; ++x) v[x] = static_cast<std::uint32_t>(a[x]) + 2u * b[x] + d[x];
-      v[-1] = v[0];
-      v[w] = v[w - 1];
-      for (int x = 0; x < w; ++x) o[x] = static_cast<std::uint16_t>((v[x - 1] + 2u * v[x] + v[x + 1] + 8u) >> 4);
-    } else {
-      const std::uint16_t* a = RingRow(src[0], c);
-      const std::uint16_t* b = RingRow(src[1], c);
-      const std::uint16_t* m = RingRow(src[2], c);
-      const std::uint16_t* d = RingRow(src[3], c);
-      const std::uint16_t* e = RingRow(src[4], c);
-      for (int x = 0; x < w; ++x)
-        v[x] = static_cast<std::uint32_t>(a[x]) + 4u * b[x] + 6u * m[x] + 4u * d[x] + e[x];
-      v[-2] = v[-1] = v[0];
-      v[w] = v[w + 1] = v[w - 1];
-      for (int x = 0; x < w; ++x)
-        o[x] = static_cast<std::uint16_t>(
-            (v[x - 2] + 4u * v[x - 1] + 6u * v[x] + 4u * v[x + 1] + v[x + 2] + 128u) >> 8);
-    }
+  for (int i = -radius_; i <= radius_; ++i) src[i + radius_] = std::clamp(y + i, 0, last);
+  if (radius_ == 1) {
+    if (channels_ == 1) ProduceImpl<1, 1>(src);
+    else ProduceImpl<1, 3>(src);
+  } else {
+    if (channels_ == 1) ProduceImpl<2, 1>(src);
+    else ProduceImpl<2, 3>(src);
   }
   out_row_ = y;
+}
+
+// Interleaved rows: the horizontal neighbours of a value are CH values away.
+// Fixed R and CH let the compiler vectorise both passes.
+template <int R, int CH>
+void LineFilter::ProduceImpl(const int* src) {
+  const int n = width_ * CH;
+  std::uint32_t* v = vsum_.data() + R * CH;  // v[-R*CH .. n + R*CH) valid
+  if constexpr (R == 1) {
+    const std::uint16_t* a = RingRow(src[0]);
+    const std::uint16_t* b = RingRow(src[1]);
+    const std::uint16_t* d = RingRow(src[2]);
+    for (int i = 0; i < n; ++i) v[i] = static_cast<std::uint32_t>(a[i]) + 2u * b[i] + d[i];
+  } else {
+    const std::uint16_t* a = RingRow(src[0]);
+    const std::uint16_t* b = RingRow(src[1]);
+    const std::uint16_t* m = RingRow(src[2]);
+    const std::uint16_t* d = RingRow(src[3]);
+    const std::uint16_t* e = RingRow(src[4]);
+    for (int i = 0; i < n; ++i) v[i] = static_cast<std::uint32_t>(a[i]) + 4u * b[i] + 6u * m[i] + 4u * d[i] + e[i];
+  }
+  // Replicate the first and last pixel R times.
+  for (int k = 1; k <= R; ++k)
+    for (int c = 0; c < CH; ++c) {
+      v[-k * CH + c] = v[c];
+      v[n - CH + k * CH + c] = v[n - CH + c];
+    }
+  std::uint16_t* o = out_.data();
+  if constexpr (R == 1) {
+    for (int i = 0; i < n; ++i) o[i] = static_cast<std::uint16_t>((v[i - CH] + 2u * v[i] + v[i + CH] + 8u) >> 4);
+  } else {
+    for (int i = 0; i < n; ++i)
+      o[i] = static_cast<std::uint16_t>(
+          (v[i - 2 * CH] + 4u * v[i - CH] + 6u * v[i] + 4u * v[i + CH] + v[i + 2 * CH] + 128u) >> 8);
+  }
 }
 
 }  // namespace segstereo

@@ -18,9 +18,14 @@
 #include "segstereo/segmenter.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <utility>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "segment_edges.hpp"
 #include "segstereo/errors.hpp"
@@ -50,6 +55,7 @@ struct Node {
   std::int32_t x_max = 0;
   std::int32_t run_count = 0;
   std::int32_t stride_log2 = 0;  // edge samples at rows y % (1 << stride_log2) == 0
+  std::int32_t right_run = 0;    // end of row: the run that ends the segment's sample row
   std::int64_t area = 0;
   std::int64_t sum_x = 0;
   std::int64_t sum_y = 0;
@@ -96,52 +102,153 @@ struct RowRuns {
 
 // Cuts one work row into runs. A pixel continues the run (n pixels, sums S_c)
 // iff for every channel |p*n - S| <= T_run*n and |p - q| <= T_step (q = the
-// previous pixel). Branch-free: the current run's end and sums are stored at
-// every pixel and the run index advances only when the pixel breaks the run,
-// so a textured row costs no mispredictions. |d| <= t is tested as
-// (uint64)(d + t) <= 2t (one add and one compare).
+// previous pixel).
+//
+// The step test depends on pixel data only and runs first, in a vectorisable
+// pass. Then two paths, with identical results:
+//  - Blocks of kBlock pixels that provably all continue the run are taken at
+//    once. Sufficient condition (per channel): every step in the block
+//    passes, and the block's values and the run's mean lie in one interval
+//    of width T_run: hi - lo <= T_run and hi - T_run <= mean <= lo + T_run
+//    (lo, hi: the block's extremes). Each later mean is a weighted average of
+//    the old mean and block values, so it stays in the interval too, and
+//    every pixel is within T_run of the mean when it is tested. In flat and
+//    gently shaded regions (most of a typical image) this passes for most
+//    blocks and costs a few instructions a pixel.
+//  - Otherwise pixels are decided one at a time, branch-free: the current
+//    run's end and sums are stored at every pixel and the run index advances
+//    when a pixel starts a new run, so textured rows cost no mispredictions.
+//    |e| <= t is tested as (uint64)(e + t) <= 2t.
+// step_ok: width + kBlock bytes of scratch.
+constexpr int kBlock = 8;
+
+// Extremes and sums of one channel over a block of kBlock pixels.
+struct BlockStats {
+  std::int64_t lo, hi, sum, sq;
+};
+
 template <int C>
-int DetectRuns(const std::uint16_t* const* planes, int width, std::int64_t t_run, std::int64_t t_step,
+inline BlockStats ScalarBlock(const std::uint16_t* row, int x, int c) {
+  const std::uint16_t* v = row + static_cast<std::size_t>(x) * C + c;
+  BlockStats b{v[0], v[0], 0, 0};
+  for (int k = 0; k < kBlock; ++k) {
+    const std::int64_t e = v[k * C];
+    b.lo = std::min(b.lo, e);
+    b.hi = std::max(b.hi, e);
+    b.sum += e;
+    b.sq += e * e;
+  }
+  return b;
+}
+
+// Grey values below 2^14 (every 8-bit input): 16-bit SIMD lanes, and 8
+// squares sum within int32. SSE2 is part of x86-64; elsewhere the scalar loop.
+inline BlockStats SmallGreyBlock(const std::uint16_t* row, int x) {
+#if defined(__SSE2__)
+  const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x));
+  __m128i mn = _mm_min_epi16(a, _mm_shuffle_epi32(a, 0x4E));  // halves swapped
+  __m128i mx = _mm_max_epi16(a, _mm_shuffle_epi32(a, 0x4E));
+  mn = _mm_min_epi16(mn, _mm_shuffle_epi32(mn, 0xB1));  // 32-bit pairs swapped
+  mx = _mm_max_epi16(mx, _mm_shuffle_epi32(mx, 0xB1));
+  mn = _mm_min_epi16(mn, _mm_shufflelo_epi16(mn, 0xB1));  // 16-bit pairs swapped
+  mx = _mm_max_epi16(mx, _mm_shufflelo_epi16(mx, 0xB1));
+  __m128i sum = _mm_madd_epi16(a, _mm_set1_epi16(1));  // 4 pair sums
+  __m128i sq = _mm_madd_epi16(a, a);                   // 4 pair sums of squares
+  sum = _mm_add_epi32(sum, _mm_shuffle_epi32(sum, 0x4E));
+  sq = _mm_add_epi32(sq, _mm_shuffle_epi32(sq, 0x4E));
+  sum = _mm_add_epi32(sum, _mm_shuffle_epi32(sum, 0xB1));
+  sq = _mm_add_epi32(sq, _mm_shuffle_epi32(sq, 0xB1));
+  return BlockStats{_mm_cvtsi128_si32(mn) & 0xffff, _mm_cvtsi128_si32(mx) & 0xffff, _mm_cvtsi128_si32(sum),
+                    _mm_cvtsi128_si32(sq)};
+#else
+  return ScalarBlock<1>(row, x, 0);
+#endif
+}
+
+// kSmall: every work value is below 2^14 (8-bit input), which allows SIMD for grey.
+template <int C, bool kSmall>
+int DetectRuns(const std::uint16_t* row, int width, std::int64_t t_run, std::int64_t t_step, std::uint8_t* step_ok,
                RowRuns& out) {
+  // p(c, x): channel c of pixel x of the interleaved work row.
+  const auto p = [row](int c, int x) -> std::int64_t { return row[static_cast<std::size_t>(x) * C + c]; };
+  {
+    const std::uint32_t two_t_step = static_cast<std::uint32_t>(2 * t_step);
+    const std::int32_t ts = static_cast<std::int32_t>(t_step);
+    step_ok[0] = 0;
+    for (int x = 1; x < width; ++x) {
+      unsigned ok = 1;
+      for (int c = 0; c < C; ++c) {
+        const std::int32_t d = static_cast<std::int32_t>(p(c, x) - p(c, x - 1));
+        ok &= static_cast<unsigned>(static_cast<std::uint32_t>(d + ts) <= two_t_step);
+      }
+      step_ok[x] = static_cast<std::uint8_t>(ok);
+    }
+  }
   std::int32_t* bounds = out.bounds.data();
   std::int64_t* sum_out[C];
   std::int64_t* sq_out[C];
-  const std::uint16_t* p[C];
   std::int64_t s[C], q[C];
   for (int c = 0; c < C; ++c) {
     sum_out[c] = out.sum[c].data();
     sq_out[c] = out.sum_sq[c].data();
-    p[c] = planes[c];
-    s[c] = p[c][0];
+    s[c] = p(c, 0);
     q[c] = s[c] * s[c];
   }
-  const std::uint64_t two_t_step = static_cast<std::uint64_t>(2 * t_step);
   std::int64_t n = 1;
   std::int64_t tn = t_run;  // T_run * n
   std::int64_t idx = 0;
   bounds[0] = 0;
-  for (int x = 1; x < width; ++x) {
-    std::int64_t v[C];
-    unsigned ok = 1;
-    for (int c = 0; c < C; ++c) {
-      v[c] = p[c][x];
-      const std::int64_t u = p[c][x - 1];
-      ok &= static_cast<unsigned>(static_cast<std::uint64_t>(v[c] - u + t_step) <= two_t_step);
-      ok &= static_cast<unsigned>(static_cast<std::uint64_t>(v[c] * n - s[c] + tn) <=
-                                  static_cast<std::uint64_t>(2 * tn));
+  constexpr std::uint64_t kAllSteps = 0x0101010101010101ull;
+  static_assert(kBlock == 8, "the step word below holds 8 flags");
+  int x = 1;
+  while (x < width) {
+    if (x + kBlock <= width) {
+      std::uint64_t steps;
+      std::memcpy(&steps, step_ok + x, sizeof(steps));
+      if (steps == kAllSteps) {
+        unsigned ok = 1;
+        std::int64_t bs[C], bq[C];
+        for (int c = 0; c < C; ++c) {
+          const BlockStats b = (C == 1 && kSmall) ? SmallGreyBlock(row, x) : ScalarBlock<C>(row, x, c);
+          bs[c] = b.sum;
+          bq[c] = b.sq;
+          // hi - lo <= T, and the mean S/n within [hi - T, lo + T].
+          ok &= static_cast<unsigned>((b.hi - b.lo <= t_run) & (b.hi * n - s[c] <= tn) & (s[c] - b.lo * n <= tn));
+        }
+        if (ok) {
+          for (int c = 0; c < C; ++c) {
+            s[c] += bs[c];
+            q[c] += bq[c];
+          }
+          n += kBlock;
+          tn += kBlock * t_run;
+          x += kBlock;
+          continue;
+        }
+      }
     }
-    bounds[idx + 1] = x;
-    for (int c = 0; c < C; ++c) {
-      sum_out[c][idx] = s[c];
-      sq_out[c][idx] = q[c];
-    }
-    idx += 1 - static_cast<std::int64_t>(ok);
-    const std::int64_t keep = -static_cast<std::int64_t>(ok);  // all ones: continue; 0: restart
-    n = (n & keep) + 1;
-    tn = (tn & keep) + t_run;
-    for (int c = 0; c < C; ++c) {
-      s[c] = (s[c] & keep) + v[c];
-      q[c] = (q[c] & keep) + v[c] * v[c];
+    const int end = std::min(width, x + kBlock);
+    for (; x < end; ++x) {
+      std::int64_t v[C];
+      unsigned ok = step_ok[x];
+      for (int c = 0; c < C; ++c) {
+        v[c] = p(c, x);
+        ok &= static_cast<unsigned>(static_cast<std::uint64_t>(v[c] * n - s[c] + tn) <=
+                                    static_cast<std::uint64_t>(2 * tn));
+      }
+      bounds[idx + 1] = x;
+      for (int c = 0; c < C; ++c) {
+        sum_out[c][idx] = s[c];
+        sq_out[c][idx] = q[c];
+      }
+      idx += 1 - static_cast<std::int64_t>(ok);
+      const std::int64_t keep = -static_cast<std::int64_t>(ok);  // all ones: continue; 0: restart
+      n = (n & keep) + 1;
+      tn = (tn & keep) + t_run;
+      for (int c = 0; c < C; ++c) {
+        s[c] = (s[c] & keep) + v[c];
+        q[c] = (q[c] & keep) + v[c] * v[c];
+      }
     }
   }
   bounds[idx + 1] = width;
@@ -206,6 +313,8 @@ struct LineSegmenter::Impl {
   std::vector<std::int32_t> dirty_slots;   // adjacency lists to rewrite at the end of the row
   std::vector<std::int32_t> unlinked;      // scratch: overlapping, not linked previous-row runs
   std::vector<EdgeSample> edge_scratch;
+  std::vector<std::int32_t> sampled;  // end of row: segments with an edge sample in this row
+  std::vector<std::uint8_t> step_ok;  // DetectRuns scratch
   std::int64_t next_stamp = 0;
   std::int32_t next_id = 0;
   std::int32_t live = 0;
@@ -226,6 +335,7 @@ struct LineSegmenter::Impl {
     cur.Allocate(width, channels);
     prev.Allocate(width, channels);
     unlinked.assign(static_cast<std::size_t>(width), 0);
+    step_ok.assign(static_cast<std::size_t>(width) + kBlock, 0);
   }
 
   static void Validate(int w, int c, PixelType t, const SegmenterOptions& options, int height) {
@@ -343,19 +453,6 @@ struct LineSegmenter::Impl {
     s.x_min = std::min(s.x_min, x0);
     s.x_max = std::max(s.x_max, x1 - 1);
     ++s.run_count;
-    if ((y & ((std::int32_t{1} << s.stride_log2) - 1)) == 0) {
-      if (s.edges.empty() || s.edges.back().y != y) {
-        EdgeSample e;
-        e.y = y;
-        e.x_left = x0;
-        e.x_right = x1 - 1;
-        s.edges.push_back(e);
-      } else {
-        EdgeSample& e = s.edges.back();
-        e.x_left = std::min(e.x_left, x0);
-        e.x_right = std::max(e.x_right, x1 - 1);
-      }
-    }
     if (keep_spans) s.spans.push_back(Span{y, x0, x1});
   }
 
@@ -538,9 +635,10 @@ struct LineSegmenter::Impl {
   }
 
   template <int C>
-  std::int64_t GreyAt(const std::uint16_t* const* planes, int x) const {
-    if constexpr (C == 1) return planes[0][x];
-    else return std::int64_t{planes[0][x]} + 2 * std::int64_t{planes[1][x]} + planes[2][x];
+  static std::int64_t GreyAt(const std::uint16_t* row, int x) {
+    const std::uint16_t* p = row + static_cast<std::size_t>(x) * C;
+    if constexpr (C == 1) return p[0];
+    else return std::int64_t{p[0]} + 2 * std::int64_t{p[1]} + p[2];
   }
   template <int C>
   std::int64_t GreySum(const RowRuns& r, int i) const {
@@ -550,31 +648,42 @@ struct LineSegmenter::Impl {
   }
   // Sub-pixel boundary at the start of run i (between runs i-1 and i).
   template <int C>
-  float BoundaryBefore(const std::uint16_t* const* planes, int i) const {
+  float BoundaryBefore(const std::uint16_t* row, int i) const {
     const std::int32_t x = cur.bounds[static_cast<std::size_t>(i)];
     if (i == 0) return static_cast<float>(x) - 0.5f;
     const std::int32_t xa = cur.bounds[static_cast<std::size_t>(i) - 1];
     const std::int32_t xb = cur.bounds[static_cast<std::size_t>(i) + 1];
-    return detail::SubPixelEdge(x, GreyAt<C>(planes, x - 1), GreyAt<C>(planes, x), GreySum<C>(cur, i - 1), x - xa,
+    return detail::SubPixelEdge(x, GreyAt<C>(row, x - 1), GreyAt<C>(row, x), GreySum<C>(cur, i - 1), x - xa,
                                 GreySum<C>(cur, i), xb - x);
   }
 
   template <int C>
-  void EndOfRow(int y, const std::uint16_t* const* planes) {
+  __attribute__((noinline)) void EndOfRow(int y, const std::uint16_t* row) {
     const int m = cur.count;
     std::int32_t* clabel = cur.label.data();
     // 1. Resolve this row's labels (the next row links against roots) and
-    //    compute the sub-pixel boundaries of this row's edge samples.
+    //    add this row's edge samples. Done here, after the row's merges, so
+    //    a sample is made once per segment and row from the final roots;
+    //    runs come in x order, so the first run of a segment is its leftmost.
+    sampled.clear();
     for (int i = 0; i < m; ++i) {
       const std::int32_t r = Find(clabel[i]);
       clabel[i] = r;
       Node& s = N(r);
-      if (!s.edges.empty() && s.edges.back().y == y) {
-        EdgeSample& e = s.edges.back();
-        if (cur.bounds[static_cast<std::size_t>(i)] == e.x_left) e.left = BoundaryBefore<C>(planes, i);
-        if (cur.bounds[static_cast<std::size_t>(i) + 1] - 1 == e.x_right)
-          e.right = i + 1 < m ? BoundaryBefore<C>(planes, i + 1) : static_cast<float>(width) - 0.5f;
+      if ((y & ((std::int32_t{1} << s.stride_log2) - 1)) != 0) continue;
+      if (s.edges.empty() || s.edges.back().y != y) {
+        EdgeSample& e = s.edges.emplace_back();
+        e.y = y;
+        e.x_left = cur.bounds[static_cast<std::size_t>(i)];
+        e.left = BoundaryBefore<C>(row, i);
+        sampled.push_back(r);
       }
+      s.edges.back().x_right = cur.bounds[static_cast<std::size_t>(i) + 1] - 1;
+      s.right_run = i;
+    }
+    for (const std::int32_t r : sampled) {
+      const int i = N(r).right_run;
+      N(r).edges.back().right = i + 1 < m ? BoundaryBefore<C>(row, i + 1) : static_cast<float>(width) - 0.5f;
     }
     // 2. Rewrite the adjacency lists that name labels merged in this row.
     if (!dirty_slots.empty()) {
@@ -649,13 +758,13 @@ struct LineSegmenter::Impl {
 
   template <int C>
   void SegmentRow(int y) {
-    const std::uint16_t* planes[3] = {filter.Row(0), C == 3 ? filter.Row(1) : nullptr,
-                                      C == 3 ? filter.Row(2) : nullptr};
-    cur.count = DetectRuns<C>(planes, width, t_run, t_step, cur);
+    const std::uint16_t* row = filter.Row();
+    cur.count = type == PixelType::kU8 ? DetectRuns<C, true>(row, width, t_run, t_step, step_ok.data(), cur)
+                                       : DetectRuns<C, false>(row, width, t_run, t_step, step_ok.data(), cur);
     stats.runs += cur.count;
     stats.peak_runs_per_row = std::max(stats.peak_runs_per_row, cur.count);
     Link<C>(y);
-    EndOfRow<C>(y, planes);
+    EndOfRow<C>(y, row);
     std::swap(cur, prev);
     ++stats.rows;
   }
@@ -722,7 +831,8 @@ struct LineSegmenter::Impl {
   }
 
   std::size_t StateBytes() const {
-    std::size_t b = filter.state_bytes() + cur.bytes() + prev.bytes() + unlinked.capacity() * sizeof(std::int32_t);
+    std::size_t b = filter.state_bytes() + cur.bytes() + prev.bytes() + step_ok.capacity() +
+                    unlinked.capacity() * sizeof(std::int32_t);
     b += nodes.capacity() * sizeof(Node) + free_slots.capacity() * sizeof(std::int32_t);
     for (const Node& s : nodes)
       b += s.adj.capacity() * sizeof(std::uint64_t) + s.earlier.capacity() * sizeof(std::int32_t) +

@@ -20,7 +20,7 @@ Image<std::uint16_t> RunFilter(const ImageView& view, bool colour, int smoothing
   const auto take = [&](int pushed) {
     EXPECT_EQ(f.row_index(), expected_row);
     for (int c = 0; c < f.channels(); ++c)
-      for (int x = 0; x < view.width; ++x) out.at(x, f.row_index(), c) = f.Row(c)[x];
+      for (int x = 0; x < view.width; ++x) out.at(x, f.row_index(), c) = f.Row()[x * f.channels() + c];
     if (produced_at) produced_at->push_back(pushed);
     ++expected_row;
   };
@@ -64,12 +64,12 @@ TEST(LineFilter, GreyIsTheIntegerFormula) {
                            static_cast<std::uint8_t>(p[2])};
     LineFilter f(1, 3, PixelType::kU8, false, 0);
     ASSERT_TRUE(f.Push(row));
-    EXPECT_EQ(f.Row(0)[0], (p[0] + 2 * p[1] + p[2] + 2) >> 2);
+    EXPECT_EQ(f.Row()[0], (p[0] + 2 * p[1] + p[2] + 2) >> 2);
   }
   std::uint16_t row16[4] = {65535, 65535, 65535, 7};  // alpha ignored
   LineFilter f(1, 4, PixelType::kU16, false, 0);
   ASSERT_TRUE(f.Push(row16));
-  EXPECT_EQ(f.Row(0)[0], 65535);
+  EXPECT_EQ(f.Row()[0], 65535);
 }
 
 TEST(LineFilter, ImpulseResponseIsTheRoundedBinomialKernel) {
@@ -136,8 +136,8 @@ TEST(LineFilter, ResetStartsANewFrame) {
   // After the reset the frame is the same as with a new filter.
   std::vector<std::uint16_t> got;
   for (int y = 0; y < 4; ++y)
-    if (f.Push(a.view.row<std::uint8_t>(y))) got.insert(got.end(), f.Row(0), f.Row(0) + 5);
-  while (f.Flush()) got.insert(got.end(), f.Row(0), f.Row(0) + 5);
+    if (f.Push(a.view.row<std::uint8_t>(y))) got.insert(got.end(), f.Row(), f.Row() + 5);
+  while (f.Flush()) got.insert(got.end(), f.Row(), f.Row() + 5);
   const auto ref = FilterImageReference(a.view, false, 2);
   ASSERT_EQ(got.size(), ref.size());
   for (std::size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], ref.data()[i]);

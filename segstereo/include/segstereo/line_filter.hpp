@@ -37,8 +37,8 @@ class LineFilter {
   // Forgets the frame.
   void Reset();
 
-  // Channel c (0 .. channels()-1) of the ready work row: width() values.
-  const std::uint16_t* Row(int c) const { return out_.data() + static_cast<std::size_t>(c) * width_; }
+  // The ready work row: width() pixels of channels() interleaved values.
+  const std::uint16_t* Row() const { return out_.data(); }
   int row_index() const { return out_row_; }  // input row the ready work row belongs to
 
   int width() const { return width_; }
@@ -55,9 +55,11 @@ class LineFilter {
   template <class T>
   void Reduce(const T* row, std::uint16_t* dst) const;
   void Produce(int y);  // computes work row y from the ring into out_
-  std::uint16_t* RingRow(int input_row, int c) {
+  template <int R, int CH>
+  void ProduceImpl(const int* src);
+  std::uint16_t* RingRow(int input_row) {
     const int slot = input_row % ring_rows_;
-    return ring_.data() + (static_cast<std::size_t>(slot) * channels_ + c) * width_;
+    return ring_.data() + static_cast<std::size_t>(slot) * channels_ * width_;
   }
 
   int width_, in_channels_, channels_, radius_, ring_rows_;
@@ -65,9 +67,9 @@ class LineFilter {
   int rows_in_ = 0;   // input rows pushed
   int next_out_ = 0;  // next work row to produce
   int out_row_ = -1;
-  std::vector<std::uint16_t> ring_;   // ring_rows_ x channels_ x width_
-  std::vector<std::uint32_t> vsum_;   // vertical sums, padded by radius_ on both sides
-  std::vector<std::uint16_t> out_;    // channels_ x width_
+  std::vector<std::uint16_t> ring_;   // ring_rows_ rows of width_ x channels_ values
+  std::vector<std::uint32_t> vsum_;   // vertical sums, padded by radius_ pixels on both sides
+  std::vector<std::uint16_t> out_;    // width_ x channels_ values
 };
 
 }  // namespace segstereo
