@@ -23,14 +23,16 @@ LineFilter::LineFilter(int width, int in_channels, PixelType type, bool colour, 
   const std::size_t w = static_cast<std::size_t>(width_);
   if (radius_ > 0) {
     ring_.assign(static_cast<std::size_t>(ring_rows_) * channels_ * w, 0);
-    vsum_.assign((w + 2 * static_cast<std::size_t>(radius_)) * channels_, 0);
+    const std::size_t padded = (w + 2 * static_cast<std::size_t>(radius_)) * channels_;
+    if (type == PixelType::kU8) vsum16_.assign(padded, 0);
+    else vsum_.assign(padded, 0);
   }
   out_.assign(static_cast<std::size_t>(channels_) * w, 0);
 }
 
 std::size_t LineFilter::state_bytes() const {
   return ring_.capacity() * sizeof(std::uint16_t) + vsum_.capacity() * sizeof(std::uint32_t) +
-         out_.capacity() * sizeof(std::uint16_t);
+         vsum16_.capacity() * sizeof(std::uint16_t) + out_.capacity() * sizeof(std::uint16_t);
 }
 
 void LineFilter::Reset() {
@@ -107,34 +109,37 @@ void LineFilter::Produce(int y) {
   const int last = rows_in_ - 1;
   int src[5];
   for (int i = -radius_; i <= radius_; ++i) src[i + radius_] = std::clamp(y + i, 0, last);
+  // 8-bit input: the largest sum is 16 * 16 * 255 = 65280, so 16-bit lanes
+  // suffice (twice as many per vector register).
+  const bool narrow = type_ == PixelType::kU8;
   if (radius_ == 1) {
-    if (channels_ == 1) ProduceImpl<1, 1>(src);
-    else ProduceImpl<1, 3>(src);
+    if (channels_ == 1) narrow ? ProduceImpl<1, 1>(src, vsum16_.data()) : ProduceImpl<1, 1>(src, vsum_.data());
+    else narrow ? ProduceImpl<1, 3>(src, vsum16_.data()) : ProduceImpl<1, 3>(src, vsum_.data());
   } else {
-    if (channels_ == 1) ProduceImpl<2, 1>(src);
-    else ProduceImpl<2, 3>(src);
+    if (channels_ == 1) narrow ? ProduceImpl<2, 1>(src, vsum16_.data()) : ProduceImpl<2, 1>(src, vsum_.data());
+    else narrow ? ProduceImpl<2, 3>(src, vsum16_.data()) : ProduceImpl<2, 3>(src, vsum_.data());
   }
   out_row_ = y;
 }
 
 // Interleaved rows: the horizontal neighbours of a value are CH values away.
 // Fixed R and CH let the compiler vectorise both passes.
-template <int R, int CH>
-void LineFilter::ProduceImpl(const int* src) {
+template <int R, int CH, class Acc>
+void LineFilter::ProduceImpl(const int* src, Acc* vsum) {
   const int n = width_ * CH;
-  std::uint32_t* v = vsum_.data() + R * CH;  // v[-R*CH .. n + R*CH) valid
+  Acc* v = vsum + R * CH;  // v[-R*CH .. n + R*CH) valid
   if constexpr (R == 1) {
     const std::uint16_t* a = RingRow(src[0]);
     const std::uint16_t* b = RingRow(src[1]);
     const std::uint16_t* d = RingRow(src[2]);
-    for (int i = 0; i < n; ++i) v[i] = static_cast<std::uint32_t>(a[i]) + 2u * b[i] + d[i];
+    for (int i = 0; i < n; ++i) v[i] = static_cast<Acc>(a[i] + 2u * b[i] + d[i]);
   } else {
     const std::uint16_t* a = RingRow(src[0]);
     const std::uint16_t* b = RingRow(src[1]);
     const std::uint16_t* m = RingRow(src[2]);
     const std::uint16_t* d = RingRow(src[3]);
     const std::uint16_t* e = RingRow(src[4]);
-    for (int i = 0; i < n; ++i) v[i] = static_cast<std::uint32_t>(a[i]) + 4u * b[i] + 6u * m[i] + 4u * d[i] + e[i];
+    for (int i = 0; i < n; ++i) v[i] = static_cast<Acc>(a[i] + 4u * b[i] + 6u * m[i] + 4u * d[i] + e[i]);
   }
   // Replicate the first and last pixel R times.
   for (int k = 1; k <= R; ++k)
@@ -143,12 +148,14 @@ void LineFilter::ProduceImpl(const int* src) {
       v[n - CH + k * CH + c] = v[n - CH + c];
     }
   std::uint16_t* o = out_.data();
+  // Acc arithmetic wraps harmlessly for uint16: every sum fits (see Produce).
   if constexpr (R == 1) {
-    for (int i = 0; i < n; ++i) o[i] = static_cast<std::uint16_t>((v[i - CH] + 2u * v[i] + v[i + CH] + 8u) >> 4);
+    for (int i = 0; i < n; ++i)
+      o[i] = static_cast<std::uint16_t>(static_cast<Acc>(v[i - CH] + 2 * v[i] + v[i + CH] + 8u) >> 4);
   } else {
     for (int i = 0; i < n; ++i)
       o[i] = static_cast<std::uint16_t>(
-          (v[i - 2 * CH] + 4u * v[i - CH] + 6u * v[i] + 4u * v[i + CH] + v[i + 2 * CH] + 128u) >> 8);
+          static_cast<Acc>(v[i - 2 * CH] + 4 * v[i - CH] + 6 * v[i] + 4 * v[i + CH] + v[i + 2 * CH] + 128u) >> 8);
   }
 }
 

@@ -38,13 +38,15 @@ namespace {
 constexpr int kMaxWidth = 1 << 23;  // keeps S_r * n_q and T * n_r * n_q inside int64 for uint16
 constexpr std::int32_t kClosed = std::numeric_limits<std::int32_t>::min();
 constexpr std::uint64_t kNoHandle = ~std::uint64_t{0};
-constexpr std::size_t kMinAdjacencyLimit = 16;
+constexpr std::uint32_t kMinAdjacencyLimit = 16;
 
 std::string Field(const char* name, const std::string& what) {
   return std::string("SegmenterOptions.") + name + " " + what;
 }
 
-// One label slot. Hot fields (touched per run) first.
+// One label slot: a union-find node and the descriptor accumulators. Only
+// what is touched per run is here (about 160 bytes), so the live slots stay
+// in L1; the variable-size lists are in a parallel array (Lists).
 struct Node {
   std::int32_t parent = 0;
   std::uint32_t gen = 1;
@@ -56,6 +58,9 @@ struct Node {
   std::int32_t run_count = 0;
   std::int32_t stride_log2 = 0;  // edge samples at rows y % (1 << stride_log2) == 0
   std::int32_t right_run = 0;    // end of row: the run that ends the segment's sample row
+  bool merged = false;           // merged away in this row; freed at its end
+  bool dirty = false;            // adjacency list needs rewriting at the end of the row
+  bool spans_unsorted = false;   // spans were concatenated by a merge
   std::int64_t area = 0;
   std::int64_t sum_x = 0;
   std::int64_t sum_y = 0;
@@ -65,11 +70,39 @@ struct Node {
   // in both lists, so it is skipped without touching the lists.
   std::uint64_t cache[4] = {kNoHandle, kNoHandle, kNoHandle, kNoHandle};
   std::uint32_t cache_next = 0;
-  bool merged = false;          // merged away in this row; freed at its end
-  bool dirty = false;           // adjacency list needs rewriting at the end of the row
-  bool spans_unsorted = false;  // spans were concatenated by a merge
-  std::size_t adj_limit = kMinAdjacencyLimit;  // compact the adjacency list beyond this size
-  std::vector<std::uint64_t> adj;              // handles of adjacent live labels (may repeat)
+};
+
+// Handles of adjacent live labels (may repeat until compacted). Invariant:
+// size <= limit < buf.size(), so an insertion writes first and then keeps
+// the entry or not without a branch; reaching the limit compacts or grows
+// the list (rare). Sizes are 32-bit so that the 64-bit handle stores cannot
+// alias them (the compiler would reload them otherwise).
+struct AdjList {
+  std::vector<std::uint64_t> buf = std::vector<std::uint64_t>(kMinAdjacencyLimit + 1);
+  std::uint32_t size = 0;
+  std::uint32_t limit = kMinAdjacencyLimit;
+  const std::uint64_t* begin() const { return buf.data(); }
+  const std::uint64_t* end() const { return buf.data() + size; }
+  void clear() { size = 0; }
+  void Reserve(std::uint32_t n) {  // room for n entries and the spare one
+    if (n >= limit) limit = n;
+    if (buf.size() <= limit) buf.resize(2 * static_cast<std::size_t>(limit) + 1);
+  }
+  void Append(AdjList& other) {  // moves other's entries here
+    if (other.size > size) {
+      buf.swap(other.buf);
+      std::swap(size, other.size);
+      std::swap(limit, other.limit);
+    }
+    Reserve(size + other.size);
+    std::copy(other.begin(), other.end(), buf.begin() + static_cast<std::ptrdiff_t>(size));
+    size += other.size;
+    other.size = 0;
+  }
+};
+
+struct Lists {
+  AdjList adj;
   std::vector<std::int32_t> earlier;           // ids of adjacent segments already closed
   std::vector<EdgeSample> edges;
   std::vector<Span> spans;
@@ -172,16 +205,32 @@ int DetectRuns(const std::uint16_t* row, int width, std::int64_t t_run, std::int
   // p(c, x): channel c of pixel x of the interleaved work row.
   const auto p = [row](int c, int x) -> std::int64_t { return row[static_cast<std::size_t>(x) * C + c]; };
   {
+    // 32-bit lanes, written so that the compiler vectorises it.
     const std::uint32_t two_t_step = static_cast<std::uint32_t>(2 * t_step);
-    const std::int32_t ts = static_cast<std::int32_t>(t_step);
+    const std::uint32_t ts = static_cast<std::uint32_t>(t_step);
     step_ok[0] = 0;
-    for (int x = 1; x < width; ++x) {
-      unsigned ok = 1;
-      for (int c = 0; c < C; ++c) {
-        const std::int32_t d = static_cast<std::int32_t>(p(c, x) - p(c, x - 1));
-        ok &= static_cast<unsigned>(static_cast<std::uint32_t>(d + ts) <= two_t_step);
+    const std::uint16_t* r = row;
+    if constexpr (kSmall) {
+      // 8-bit input: |p - q| <= 255 and T_step <= 255, so the wrap-around
+      // test is exact in 16 bits (8 lanes per SSE register).
+      const std::uint16_t ts16 = static_cast<std::uint16_t>(ts), two16 = static_cast<std::uint16_t>(two_t_step);
+      for (int x = 1; x < width; ++x) {
+        std::uint8_t ok = 1;
+        for (int c = 0; c < C; ++c) {
+          const std::uint16_t d = static_cast<std::uint16_t>(r[x * C + c] - r[(x - 1) * C + c] + ts16);
+          ok &= static_cast<std::uint8_t>(d <= two16);
+        }
+        step_ok[x] = ok;
       }
-      step_ok[x] = static_cast<std::uint8_t>(ok);
+    } else {
+      for (int x = 1; x < width; ++x) {
+        std::uint32_t ok = 1;
+        for (int c = 0; c < C; ++c) {
+          const std::uint32_t d = static_cast<std::uint32_t>(r[x * C + c]) - r[(x - 1) * C + c] + ts;
+          ok &= static_cast<std::uint32_t>(d <= two_t_step);
+        }
+        step_ok[x] = static_cast<std::uint8_t>(ok);
+      }
     }
   }
   std::int32_t* bounds = out.bounds.data();
@@ -268,6 +317,37 @@ void AppendInto(V& dst, V& src) {
 
 }  // namespace
 
+// Records that roots a and b touch (nothing if a == b): appends each to the
+// other's list unless b is in a's cache of recent partners (then the pair is
+// in both lists already). Branch-free: whether a pair is new is about even in
+// textured regions. Returns true when a list reached its limit (the caller
+// compacts it, rarely). A free function over raw arrays keeps the callers'
+// loops in registers.
+inline bool AddAdjacency(Node* nd, Lists* ls, std::int32_t a, std::int32_t b) {
+  Node& na = nd[a];
+  Node& nb = nd[b];
+  const std::uint64_t hb = (static_cast<std::uint64_t>(nb.gen) << 32) | static_cast<std::uint32_t>(b);
+  const std::uint64_t ha = (static_cast<std::uint64_t>(na.gen) << 32) | static_cast<std::uint32_t>(a);
+  const bool known =
+      (a == b) | (na.cache[0] == hb) | (na.cache[1] == hb) | (na.cache[2] == hb) | (na.cache[3] == hb);
+  const std::uint32_t add = 1u - static_cast<std::uint32_t>(known);
+  const std::uint64_t mask = 0 - static_cast<std::uint64_t>(add);
+  AdjList& la = ls[a].adj;
+  AdjList& lb = ls[b].adj;
+  const std::uint32_t sa = la.size, sb = lb.size;
+  la.buf[sa] = hb;  // a == b: the same list and entry, not kept
+  lb.buf[sb] = ha;
+  la.size = sa + add;
+  lb.size = sb + add;
+  std::uint64_t& ca = na.cache[na.cache_next & 3u];
+  ca = (ca & ~mask) | (hb & mask);
+  na.cache_next += add;
+  std::uint64_t& cb = nb.cache[nb.cache_next & 3u];
+  cb = (cb & ~mask) | (ha & mask);
+  nb.cache_next += add;
+  return (la.size >= la.limit) | (lb.size >= lb.limit);
+}
+
 void SegmenterOptions::Check() const {
   if (smoothing < 0 || smoothing > 2)
     throw InvalidArgument(Field("smoothing", "must be 0, 1 or 2, got " + std::to_string(smoothing)));
@@ -308,10 +388,12 @@ struct LineSegmenter::Impl {
 
   RowRuns cur, prev;
   std::vector<Node> nodes;
+  std::vector<Lists> lists;  // parallel to nodes
   std::vector<std::int32_t> free_slots;
   std::vector<std::int32_t> merged_slots;  // merged away in this row
   std::vector<std::int32_t> dirty_slots;   // adjacency lists to rewrite at the end of the row
-  std::vector<std::int32_t> unlinked;      // scratch: overlapping, not linked previous-row runs
+  std::vector<std::int32_t> unlinked;      // this row's overlapping, not linked runs: (i, k) pairs
+  int unlinked_count = 0;
   std::vector<EdgeSample> edge_scratch;
   std::vector<std::int32_t> sampled;  // end of row: segments with an edge sample in this row
   std::vector<std::uint8_t> step_ok;  // DetectRuns scratch
@@ -334,7 +416,9 @@ struct LineSegmenter::Impl {
     keep_spans = opt.keep_spans;
     cur.Allocate(width, channels);
     prev.Allocate(width, channels);
-    unlinked.assign(static_cast<std::size_t>(width), 0);
+    // Overlapping pairs per row: at most m + pm - 1 sharing a column, plus
+    // 2 per run for the diagonal ones of 8-connectivity: <= 4 width pairs.
+    unlinked.assign(8 * static_cast<std::size_t>(width) + 2, 0);
     step_ok.assign(static_cast<std::size_t>(width) + kBlock, 0);
   }
 
@@ -367,6 +451,7 @@ struct LineSegmenter::Impl {
     return nodes[static_cast<std::size_t>(slot)].gen == static_cast<std::uint32_t>(h >> 32) ? slot : -1;
   }
   Node& N(std::int32_t slot) { return nodes[static_cast<std::size_t>(slot)]; }
+  Lists& L(std::int32_t slot) { return lists[static_cast<std::size_t>(slot)]; }
 
   std::int32_t Find(std::int32_t x) {
     while (N(x).parent != x) {
@@ -377,44 +462,16 @@ struct LineSegmenter::Impl {
     return x;
   }
 
-  std::int32_t NewSegment(int y) {
-    std::int32_t slot;
-    if (!free_slots.empty()) {
-      slot = free_slots.back();
-      free_slots.pop_back();
-    } else {
-      slot = static_cast<std::int32_t>(nodes.size());
-      nodes.emplace_back();
-    }
-    Node& s = N(slot);
-    s.parent = slot;
-    s.stamp = next_stamp++;
-    s.y0 = y;
-    s.last_row = y - 1;  // Attach() starts the row
-    s.x_min = std::numeric_limits<std::int32_t>::max();
-    s.x_max = std::numeric_limits<std::int32_t>::min();
-    s.run_count = 0;
-    s.stride_log2 = 0;
-    s.area = s.sum_x = s.sum_y = 0;
-    for (int c = 0; c < kMaxChannels; ++c) s.sum[c] = s.sum_sq[c] = 0;
-    for (auto& e : s.cache) e = kNoHandle;
-    s.cache_next = 0;
-    s.merged = s.dirty = s.spans_unsorted = false;
-    s.adj_limit = kMinAdjacencyLimit;
-    ++live;
-    stats.peak_live_segments = std::max(stats.peak_live_segments, live);
-    return slot;
-  }
-
   void FreeSlot(std::int32_t slot) {
     Node& s = N(slot);
     ++s.gen;  // invalidates every handle to it
     s.last_row = kClosed;
     s.merged = false;
-    s.adj.clear();
-    s.earlier.clear();
-    s.edges.clear();
-    s.spans.clear();
+    Lists& l = L(slot);
+    l.adj.clear();
+    l.earlier.clear();
+    l.edges.clear();
+    l.spans.clear();
     free_slots.push_back(slot);
     --live;
   }
@@ -426,20 +483,24 @@ struct LineSegmenter::Impl {
                 edges.end());
   }
 
-  void StartRow(Node& s, int y) {
-    s.last_row = y;
+  // The segment reached row y and needs a larger stride for its edge samples.
+  void GrowStride(std::int32_t slot, int y) {
+    Node& s = N(slot);
     int k = s.stride_log2;
     while (detail::SampleRowCount(s.y0, y, k) > two_k) ++k;
     if (k != s.stride_log2) {
       s.stride_log2 = k;
-      Decimate(s.edges, k);
+      Decimate(L(slot).edges, k);
     }
   }
 
   template <int C>
   void Attach(std::int32_t slot, int i, int y) {
     Node& s = N(slot);
-    if (s.last_row != y) StartRow(s, y);
+    // The stride check runs for every run (a segment's first run in the row
+    // is not predictable, the stride growing is rare).
+    s.last_row = y;
+    if (detail::SampleRowCount(s.y0, y, s.stride_log2) > two_k) GrowStride(slot, y);
     const std::int32_t x0 = cur.bounds[static_cast<std::size_t>(i)];
     const std::int32_t x1 = cur.bounds[static_cast<std::size_t>(i) + 1];
     const std::int64_t n = x1 - x0;
@@ -453,7 +514,7 @@ struct LineSegmenter::Impl {
     s.x_min = std::min(s.x_min, x0);
     s.x_max = std::max(s.x_max, x1 - 1);
     ++s.run_count;
-    if (keep_spans) s.spans.push_back(Span{y, x0, x1});
+    if (keep_spans) L(slot).spans.push_back(Span{y, x0, x1});
   }
 
   // Merges two live roots; the older label survives. Returns the survivor.
@@ -462,6 +523,8 @@ struct LineSegmenter::Impl {
     const std::int32_t gone = keep == a ? b : a;
     Node& s = N(keep);
     Node& g = N(gone);
+    Lists& sl = L(keep);
+    Lists& gl = L(gone);
     s.area += g.area;
     s.sum_x += g.sum_x;
     s.sum_y += g.sum_y;
@@ -479,25 +542,25 @@ struct LineSegmenter::Impl {
     const std::int32_t last = std::max(s.last_row, g.last_row);
     int k = std::max(s.stride_log2, g.stride_log2);
     while (detail::SampleRowCount(y0, last, k) > two_k) ++k;
-    if (k != s.stride_log2) Decimate(s.edges, k);
-    if (k != g.stride_log2) Decimate(g.edges, k);
-    MergeEdges(s.edges, g.edges);
+    if (k != s.stride_log2) Decimate(sl.edges, k);
+    if (k != g.stride_log2) Decimate(gl.edges, k);
+    MergeEdges(sl.edges, gl.edges);
     s.y0 = y0;
     s.last_row = last;
     s.stride_log2 = k;
-    AppendInto(s.earlier, g.earlier);
+    AppendInto(sl.earlier, gl.earlier);
     if (keep_spans) {
-      AppendInto(s.spans, g.spans);
+      AppendInto(sl.spans, gl.spans);
       s.spans_unsorted = true;
     }
     // The gone label's neighbours hold handles to it: rewrite their lists
     // (and the survivor's) at the end of the row.
-    for (const std::uint64_t h : g.adj) {
+    for (const std::uint64_t h : gl.adj) {
       const std::int32_t w = Resolve(h);
       if (w >= 0) MarkDirty(w);
     }
     MarkDirty(keep);
-    AppendInto(s.adj, g.adj);
+    sl.adj.Append(gl.adj);
     g.parent = keep;
     g.merged = true;
     merged_slots.push_back(gone);
@@ -545,37 +608,29 @@ struct LineSegmenter::Impl {
     b.clear();
   }
 
-  void AddAdjacency(std::int32_t a, std::int32_t b) {
-    Node& na = N(a);
-    const std::uint64_t hb = Handle(b);
-    if (na.cache[0] == hb || na.cache[1] == hb || na.cache[2] == hb || na.cache[3] == hb) return;
-    Node& nb = N(b);
-    const std::uint64_t ha = Handle(a);
-    na.adj.push_back(hb);
-    nb.adj.push_back(ha);
-    na.cache[na.cache_next++ & 3u] = hb;
-    nb.cache[nb.cache_next++ & 3u] = ha;
-    if (na.adj.size() > na.adj_limit) Compact(a);
-    if (nb.adj.size() > nb.adj_limit) Compact(b);
+  void AdjacencyFull(std::int32_t a, std::int32_t b) {
+    if (L(a).adj.size >= L(a).adj.limit) Compact(a);
+    if (L(b).adj.size >= L(b).adj.limit) Compact(b);
   }
 
   // Rewrites a root's adjacency list: drops freed labels and itself, maps
   // merged labels to their root, sorts and removes repeats.
   void Compact(std::int32_t a) {
-    std::vector<std::uint64_t>& v = N(a).adj;
-    std::size_t out = 0;
-    for (const std::uint64_t h : v) {
-      const std::int32_t slot = Resolve(h);
+    AdjList& v = L(a).adj;
+    std::uint64_t* h = v.buf.data();
+    std::uint32_t out = 0;
+    for (std::uint32_t i = 0; i < v.size; ++i) {
+      const std::int32_t slot = Resolve(h[i]);
       if (slot < 0) continue;
       const std::int32_t r = Find(slot);
       if (r == a) continue;
-      v[out++] = Handle(r);
+      h[out++] = Handle(r);
     }
-    v.resize(out);
-    std::sort(v.begin(), v.end());
-    v.erase(std::unique(v.begin(), v.end()), v.end());
-    N(a).adj_limit = std::max(kMinAdjacencyLimit, 2 * v.size());
-    stats.peak_adjacency_entries = std::max(stats.peak_adjacency_entries, static_cast<std::int64_t>(v.size()));
+    std::sort(h, h + out);
+    v.size = static_cast<std::uint32_t>(std::unique(h, h + out) - h);
+    v.limit = std::max<std::uint32_t>(kMinAdjacencyLimit, 2 * v.size);
+    v.Reserve(v.limit);
+    stats.peak_adjacency_entries = std::max(stats.peak_adjacency_entries, static_cast<std::int64_t>(v.size));
   }
 
   // ---- rows ----
@@ -593,45 +648,86 @@ struct LineSegmenter::Impl {
     return ok != 0;
   }
 
+  // A new segment that starts with run i of row y.
+  template <int C>
+  std::int32_t StartSegment(int i, int y) {
+    std::int32_t slot;
+    if (!free_slots.empty()) {
+      slot = free_slots.back();
+      free_slots.pop_back();
+    } else {
+      slot = static_cast<std::int32_t>(nodes.size());
+      nodes.emplace_back();
+      lists.emplace_back();
+    }
+    Node& s = N(slot);
+    const std::int32_t x0 = cur.bounds[static_cast<std::size_t>(i)];
+    const std::int32_t x1 = cur.bounds[static_cast<std::size_t>(i) + 1];
+    const std::int64_t n = x1 - x0;
+    s.parent = slot;
+    s.stamp = next_stamp++;
+    s.y0 = y;
+    s.last_row = y;
+    s.x_min = x0;
+    s.x_max = x1 - 1;
+    s.run_count = 1;
+    s.stride_log2 = 0;
+    s.area = n;
+    s.sum_x = n * (x0 + x1 - 1) / 2;
+    s.sum_y = n * y;
+    for (int c = 0; c < C; ++c) {
+      s.sum[c] = cur.sum[c][static_cast<std::size_t>(i)];
+      s.sum_sq[c] = cur.sum_sq[c][static_cast<std::size_t>(i)];
+    }
+    for (auto& e : s.cache) e = kNoHandle;
+    s.cache_next = 0;
+    s.merged = s.dirty = s.spans_unsorted = false;
+    Lists& l = L(slot);
+    l.adj.limit = kMinAdjacencyLimit;
+    if (keep_spans) l.spans.push_back(Span{y, x0, x1});
+    ++live;
+    stats.peak_live_segments = std::max(stats.peak_live_segments, live);
+    return slot;
+  }
+
   template <int C>
   void Link(int y) {
+    // Scalars the loop needs are copied to locals: stores into slots (int32
+    // and int64 fields) could otherwise alias members and force reloads.
     const int m = cur.count;
     const int pm = prev.count;
-    const std::int32_t* cb = cur.bounds.data();
-    const std::int32_t* pb = prev.bounds.data();
-    const std::int32_t* plabel = prev.label.data();
-    std::int32_t* clabel = cur.label.data();
-    std::int32_t* unl = unlinked.data();
+    const std::int32_t ext_ = ext;
+    const std::int32_t* const cb = cur.bounds.data();
+    const std::int32_t* const pb = prev.bounds.data();
+    const std::int32_t* const plabel = prev.label.data();
+    std::int32_t* const clabel = cur.label.data();
+    std::int32_t* const unl = unlinked.data();  // (i, k) pairs
+    int nu = 0;
     int j = 0;
     for (int i = 0; i < m; ++i) {
-      const std::int32_t lo = cb[i] - ext;      // overlap iff q.x1 > lo and q.x0 < hi
-      const std::int32_t hi = cb[i + 1] + ext;
+      const std::int32_t lo = cb[i] - ext_;  // overlap iff q.x1 > lo and q.x0 < hi
+      const std::int32_t hi = cb[i + 1] + ext_;
       std::int32_t root = -1;
-      int nu = 0;
       if (pm > 0) {
         while (pb[j + 1] <= lo) ++j;
         for (int k = j; k < pm && pb[k] < hi; ++k) {
-          if (LinkOk<C>(i, k)) {
-            const std::int32_t r = Find(plabel[k]);
-            if (root < 0) root = r;
-            else if (r != root) root = Merge(root, r);
-          } else {
-            unl[nu++] = k;
-          }
+          // Linked or not is data-dependent: select, do not branch (a
+          // merge, the rare case, branches).
+          const bool ok = LinkOk<C>(i, k);
+          const std::int32_t r = Find(plabel[k]);
+          unl[2 * nu] = i;
+          unl[2 * nu + 1] = k;
+          nu += ok ? 0 : 1;
+          const bool first = ok & (root < 0);
+          root = first ? r : root;
+          if (ok & (r != root)) root = Merge(root, r);
         }
       }
-      if (root < 0) root = NewSegment(y);
-      Attach<C>(root, i, y);
+      if (root < 0) root = StartSegment<C>(i, y);
+      else Attach<C>(root, i, y);
       clabel[i] = root;
-      if (i > 0) {
-        const std::int32_t left = Find(clabel[i - 1]);
-        if (left != root) AddAdjacency(left, root);
-      }
-      for (int u = 0; u < nu; ++u) {
-        const std::int32_t above = Find(plabel[unl[u]]);
-        if (above != root) AddAdjacency(root, above);
-      }
     }
+    unlinked_count = nu;
   }
 
   template <int C>
@@ -669,23 +765,42 @@ struct LineSegmenter::Impl {
     for (int i = 0; i < m; ++i) {
       const std::int32_t r = Find(clabel[i]);
       clabel[i] = r;
-      Node& s = N(r);
-      if ((y & ((std::int32_t{1} << s.stride_log2) - 1)) != 0) continue;
-      if (s.edges.empty() || s.edges.back().y != y) {
-        EdgeSample& e = s.edges.emplace_back();
+      if ((y & ((std::int32_t{1} << N(r).stride_log2) - 1)) != 0) continue;
+      std::vector<EdgeSample>& edges = L(r).edges;
+      if (edges.empty() || edges.back().y != y) {
+        EdgeSample& e = edges.emplace_back();
         e.y = y;
         e.x_left = cur.bounds[static_cast<std::size_t>(i)];
         e.left = BoundaryBefore<C>(row, i);
         sampled.push_back(r);
       }
-      s.edges.back().x_right = cur.bounds[static_cast<std::size_t>(i) + 1] - 1;
-      s.right_run = i;
+      edges.back().x_right = cur.bounds[static_cast<std::size_t>(i) + 1] - 1;
+      N(r).right_run = i;
     }
     for (const std::int32_t r : sampled) {
       const int i = N(r).right_run;
-      N(r).edges.back().right = i + 1 < m ? BoundaryBefore<C>(row, i + 1) : static_cast<float>(width) - 0.5f;
+      L(r).edges.back().right = i + 1 < m ? BoundaryBefore<C>(row, i + 1) : static_cast<float>(width) - 0.5f;
     }
-    // 2. Rewrite the adjacency lists that name labels merged in this row.
+    // 2. This row's adjacency, from final roots: horizontally consecutive
+    //    runs, and overlapping runs of the previous row that did not link.
+    {
+      Node* const nd = nodes.data();
+      Lists* const ls = lists.data();
+      for (int i = 1; i < m; ++i) {
+        const std::int32_t a = clabel[i - 1], b = clabel[i];
+        if (AddAdjacency(nd, ls, a, b)) AdjacencyFull(a, b);
+      }
+      const std::int32_t* const unl = unlinked.data();
+      const std::int32_t* const plabel = prev.label.data();
+      const int nu = unlinked_count;
+      for (int u = 0; u < nu; ++u) {
+        std::int32_t b = plabel[unl[2 * u + 1]];
+        while (nd[b].parent != b) b = nd[b].parent;  // merged in this row (no compression: rare)
+        const std::int32_t a = clabel[unl[2 * u]];
+        if (AddAdjacency(nd, ls, a, b)) AdjacencyFull(a, b);
+      }
+    }
+    // 3. Rewrite the adjacency lists that name labels merged in this row.
     if (!dirty_slots.empty()) {
       std::size_t roots = 0;
       for (const std::int32_t d : dirty_slots) N(d).dirty = false;
@@ -703,19 +818,20 @@ struct LineSegmenter::Impl {
       }
       dirty_slots.clear();
     }
-    // 3. Close the segments of the previous row that this row did not
+    // 4. Close the segments of the previous row that this row did not
     //    continue, in the order of their leftmost run in that row.
     for (int k = 0; k < prev.count; ++k) {
       const std::int32_t r = Find(prev.label[static_cast<std::size_t>(k)]);
       if (N(r).last_row == y - 1) Close(r);
     }
-    // 4. Labels merged away in this row are referenced by nothing now.
+    // 5. Labels merged away in this row are referenced by nothing now.
     for (const std::int32_t g : merged_slots) FreeSlot(g);
     merged_slots.clear();
   }
 
   void Close(std::int32_t slot) {
     Node& s = N(slot);
+    Lists& l = L(slot);
     Segment seg;
     seg.id = next_id++;
     seg.y0 = s.y0;
@@ -733,22 +849,22 @@ struct LineSegmenter::Impl {
     seg.run_count = s.run_count;
     seg.small = s.area < opt.min_segment_area;
     seg.sample_stride = std::int32_t{1} << s.stride_log2;
-    seg.edges.assign(s.edges.begin(), s.edges.end());  // copy: the slot keeps its capacity
+    seg.edges.assign(l.edges.begin(), l.edges.end());  // copy: the slot keeps its capacity
     // Every live neighbour learns this id; the list entries are roots (the
     // dirty pass of this row rewrote any that named merged labels).
-    for (const std::uint64_t h : s.adj) {
+    for (const std::uint64_t h : l.adj) {
       const std::int32_t w = Resolve(h);
-      if (w >= 0 && w != slot) N(w).earlier.push_back(seg.id);
+      if (w >= 0 && w != slot) L(w).earlier.push_back(seg.id);
     }
-    std::sort(s.earlier.begin(), s.earlier.end());
-    s.earlier.erase(std::unique(s.earlier.begin(), s.earlier.end()), s.earlier.end());
-    seg.earlier_neighbours.assign(s.earlier.begin(), s.earlier.end());
+    std::sort(l.earlier.begin(), l.earlier.end());
+    l.earlier.erase(std::unique(l.earlier.begin(), l.earlier.end()), l.earlier.end());
+    seg.earlier_neighbours.assign(l.earlier.begin(), l.earlier.end());
     if (keep_spans) {
       if (s.spans_unsorted)
-        std::sort(s.spans.begin(), s.spans.end(),
+        std::sort(l.spans.begin(), l.spans.end(),
                   [](const Span& a, const Span& b) { return a.y != b.y ? a.y < b.y : a.x0 < b.x0; });
-      seg.spans = std::move(s.spans);
-      s.spans = {};
+      seg.spans = std::move(l.spans);
+      l.spans = {};
     }
     FreeSlot(slot);
     ++stats.segments;
@@ -816,10 +932,11 @@ struct LineSegmenter::Impl {
       ++s.gen;
       s.last_row = kClosed;
       s.merged = s.dirty = false;
-      s.adj.clear();
-      s.earlier.clear();
-      s.edges.clear();
-      s.spans.clear();
+      Lists& l = lists[i];
+      l.adj.clear();
+      l.earlier.clear();
+      l.edges.clear();
+      l.spans.clear();
       free_slots.push_back(static_cast<std::int32_t>(i));
     }
     merged_slots.clear();
@@ -834,9 +951,10 @@ struct LineSegmenter::Impl {
     std::size_t b = filter.state_bytes() + cur.bytes() + prev.bytes() + step_ok.capacity() +
                     unlinked.capacity() * sizeof(std::int32_t);
     b += nodes.capacity() * sizeof(Node) + free_slots.capacity() * sizeof(std::int32_t);
-    for (const Node& s : nodes)
-      b += s.adj.capacity() * sizeof(std::uint64_t) + s.earlier.capacity() * sizeof(std::int32_t) +
-           s.edges.capacity() * sizeof(EdgeSample) + s.spans.capacity() * sizeof(Span);
+    b += lists.capacity() * sizeof(Lists);
+    for (const Lists& l : lists)
+      b += l.adj.buf.capacity() * sizeof(std::uint64_t) + l.earlier.capacity() * sizeof(std::int32_t) +
+           l.edges.capacity() * sizeof(EdgeSample) + l.spans.capacity() * sizeof(Span);
     return b;
   }
 };

@@ -695,17 +695,24 @@ TEST(SegmenterProperties, MemoryIsBoundedByTheWidth) {
 }
 
 TEST(SegmenterProperties, PeakLiveLabelsOnWorstCaseNoise) {
-  // Single-pixel runs everywhere (T = 0 on noise): every pixel a segment.
+  // Single-pixel runs everywhere (T = 0 on noise): every pixel a segment, and
+  // under 8-connectivity every run overlaps three runs above (the most
+  // overlaps a row can have).
   const int w = 41, h = 30;
-  SegmenterOptions o = Plain();
-  o.run_threshold = o.step_threshold = o.link_threshold = 0;
-  auto img = MakeImage(w, h, 1, PixelType::kU8, Layout::kContiguous,
-                       [](int x, int y, int) { return (x + y) % 2 ? 255 : static_cast<int>(test::Hash(1, x, y, 0) % 250); });
-  SegmenterStats st;
-  const auto segs = Stream(img.view, o, Feed::kWhole, &st);
-  EXPECT_GT(static_cast<int>(segs.size()), w * h / 2);
-  EXPECT_LE(st.peak_live_segments, 2 * w);
-  EXPECT_GE(st.peak_live_segments, w);
+  for (const int conn : {4, 8}) {
+    SegmenterOptions o = Plain();
+    o.run_threshold = o.step_threshold = o.link_threshold = 0;
+    o.connectivity = conn;
+    auto img = MakeImage(w, h, 1, PixelType::kU8, Layout::kContiguous, [](int x, int y, int) {
+      return (x + y) % 2 ? 255 : static_cast<int>(test::Hash(1, x, y, 0) % 250);
+    });
+    SegmenterStats st;
+    const auto segs = Stream(img.view, o, Feed::kWhole, &st);
+    EXPECT_GT(static_cast<int>(segs.size()), w * h / 2);
+    EXPECT_LE(st.peak_live_segments, 2 * w);
+    EXPECT_GE(st.peak_live_segments, w);
+    ExpectMatchesReference(img.view, o);
+  }
 }
 
 TEST(SegmenterProperties, ReusableAfterFinishAndAfterReset) {

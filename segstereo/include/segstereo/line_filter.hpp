@@ -55,8 +55,8 @@ class LineFilter {
   template <class T>
   void Reduce(const T* row, std::uint16_t* dst) const;
   void Produce(int y);  // computes work row y from the ring into out_
-  template <int R, int CH>
-  void ProduceImpl(const int* src);
+  template <int R, int CH, class Acc>
+  void ProduceImpl(const int* src, Acc* vsum);
   std::uint16_t* RingRow(int input_row) {
     const int slot = input_row % ring_rows_;
     return ring_.data() + static_cast<std::size_t>(slot) * channels_ * width_;
@@ -69,6 +69,7 @@ class LineFilter {
   int out_row_ = -1;
   std::vector<std::uint16_t> ring_;   // ring_rows_ rows of width_ x channels_ values
   std::vector<std::uint32_t> vsum_;   // vertical sums, padded by radius_ pixels on both sides
+  std::vector<std::uint16_t> vsum16_; // the same for 8-bit input, where every sum fits 16 bits
   std::vector<std::uint16_t> out_;    // width_ x channels_ values
 };
 
