@@ -7,6 +7,7 @@ find_package(pybind11 CONFIG REQUIRED)
 python_add_library(_core MODULE WITH_SOABI
   module.cpp
   numpy_convert.cpp
+  segment.cpp
 )
 target_link_libraries(_core PRIVATE segstereo::segstereo pybind11::headers)
 target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

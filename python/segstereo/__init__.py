@@ -6,5 +6,6 @@ reference (x_right = x_left - d); invalid is +inf. Images are numpy arrays
 """
 
 from . import _core  # noqa: F401  (fails loudly if the extension is missing)
+from .segmentation import LineSegmenter, Segmentation, segment, segment_overlay, segmenter_options  # noqa: F401
 
 __version__ = "0.1.0"

@@ -308,6 +308,57 @@ int DetectRuns(const std::uint16_t* row, int width, std::int64_t t_run, std::int
   return static_cast<int>(idx + 1);
 }
 
+// Transition pixels: a run of one pixel whose value lies between its two
+// neighbouring pixels (every channel: min(l, r) <= p <= max(l, r)) is the
+// blurred edge between two regions; it joins the run of the closer neighbour
+// pixel (L1 distance over channels; a tie goes left). Decided on the runs as
+// detected, so chains are exact: consecutive runs i, i+1 are joined when i
+// goes right or i+1 goes left. Noise spikes and one-pixel-wide lines are not
+// between their neighbours and stay. Compacts the run table in place.
+template <int C>
+int AbsorbTransitions(const std::uint16_t* row, int width, int count, RowRuns& runs) {
+  if (count < 3) return count;
+  std::int32_t* b = runs.bounds.data();
+  // join[i]: run i joins run i+1 (kept in the label array, unused until linking).
+  std::int32_t* join = runs.label.data();
+  for (int i = 0; i < count; ++i) join[i] = 0;
+  for (int i = 1; i + 1 < count; ++i) {
+    const std::int32_t x = b[i];
+    if (b[i + 1] - x != 1) continue;
+    const std::uint16_t* p = row + static_cast<std::size_t>(x) * C;
+    bool between = true;
+    std::int32_t dl = 0, dr = 0;
+    for (int c = 0; c < C; ++c) {
+      const std::int32_t v = p[c], l = p[c - C], r = p[c + C];
+      between &= (v >= std::min(l, r)) & (v <= std::max(l, r));
+      dl += std::abs(v - l);
+      dr += std::abs(v - r);
+    }
+    if (!between) continue;
+    if (dl <= dr) join[i - 1] = 1;
+    else join[i] = 1;
+  }
+  (void)width;
+  int out = 0;
+  for (int i = 0; i < count; ++i) {
+    if (out > 0 && join[i - 1]) {  // run i continues output run out-1
+      b[out] = b[i + 1];
+      for (int c = 0; c < C; ++c) {
+        runs.sum[c][static_cast<std::size_t>(out - 1)] += runs.sum[c][static_cast<std::size_t>(i)];
+        runs.sum_sq[c][static_cast<std::size_t>(out - 1)] += runs.sum_sq[c][static_cast<std::size_t>(i)];
+      }
+    } else {
+      b[out + 1] = b[i + 1];
+      for (int c = 0; c < C; ++c) {
+        runs.sum[c][static_cast<std::size_t>(out)] = runs.sum[c][static_cast<std::size_t>(i)];
+        runs.sum_sq[c][static_cast<std::size_t>(out)] = runs.sum_sq[c][static_cast<std::size_t>(i)];
+      }
+      ++out;
+    }
+  }
+  return out;
+}
+
 template <class V>
 void AppendInto(V& dst, V& src) {
   if (src.size() > dst.size()) dst.swap(src);
@@ -877,6 +928,7 @@ struct LineSegmenter::Impl {
     const std::uint16_t* row = filter.Row();
     cur.count = type == PixelType::kU8 ? DetectRuns<C, true>(row, width, t_run, t_step, step_ok.data(), cur)
                                        : DetectRuns<C, false>(row, width, t_run, t_step, step_ok.data(), cur);
+    if (opt.absorb_transitions) cur.count = AbsorbTransitions<C>(row, width, cur.count, cur);
     stats.runs += cur.count;
     stats.peak_runs_per_row = std::max(stats.peak_runs_per_row, cur.count);
     Link<C>(y);

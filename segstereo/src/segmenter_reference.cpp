@@ -131,6 +131,53 @@ Segmentation SegmentImageReference(const ImageView& image, const SegmenterOption
   }
   row_begin[static_cast<std::size_t>(h)] = runs.size();
 
+  // 1b. Transition pixels: a run of one pixel, not at the row ends, whose
+  //     value is between its neighbours' in every channel joins the run of
+  //     the closer neighbour (L1 over channels, ties left). Decided on the
+  //     runs of step 1; runs tied together form one run.
+  if (options.absorb_transitions) {
+    std::vector<Run> joined;
+    std::vector<std::size_t> begin(static_cast<std::size_t>(h) + 1);
+    for (int y = 0; y < h; ++y) {
+      const std::size_t a = row_begin[static_cast<std::size_t>(y)], b = row_begin[static_cast<std::size_t>(y) + 1];
+      const std::size_t m = b - a;
+      std::vector<bool> join_next(m, false);  // run k joins run k+1
+      for (std::size_t k = 1; k + 1 < m; ++k) {
+        const Run& r = runs[a + k];
+        if (r.n() != 1) continue;
+        const int x = r.x0;
+        bool between = true;
+        std::int64_t dl = 0, dr = 0;
+        for (int c = 0; c < nc; ++c) {
+          const std::int64_t v = work.at(x, y, c), l = work.at(x - 1, y, c), rr = work.at(x + 1, y, c);
+          if (v < std::min(l, rr) || v > std::max(l, rr)) between = false;
+          dl += std::llabs(v - l);
+          dr += std::llabs(v - rr);
+        }
+        if (!between) continue;
+        if (dl <= dr) join_next[k - 1] = true;
+        else join_next[k] = true;
+      }
+      begin[static_cast<std::size_t>(y)] = joined.size();
+      for (std::size_t k = 0; k < m; ++k) {
+        const Run& r = runs[a + k];
+        if (k > 0 && join_next[k - 1]) {
+          Run& last = joined.back();
+          last.x1 = r.x1;
+          for (int c = 0; c < nc; ++c) {
+            last.sum[c] += r.sum[c];
+            last.sum_sq[c] += r.sum_sq[c];
+          }
+        } else {
+          joined.push_back(r);
+        }
+      }
+    }
+    begin[static_cast<std::size_t>(h)] = joined.size();
+    runs.swap(joined);
+    row_begin.swap(begin);
+  }
+
   // 2. Links between overlapping runs of consecutive rows with close means.
   const int ext = options.connectivity == 8 ? 1 : 0;
   const auto overlap = [ext](const Run& r, const Run& q) {

@@ -71,6 +71,7 @@ SegmenterOptions RandomOptions(std::mt19937& rng, bool colour) {
   o.edge_samples = 2 + static_cast<int>(rng() % 4);
   o.min_segment_area = static_cast<int>(rng() % 8);
   o.keep_spans = rng() % 2 == 0;
+  o.absorb_transitions = rng() % 4 != 0;
   return o;
 }
 
@@ -79,7 +80,8 @@ std::string Describe(const ImageView& v, const SegmenterOptions& o) {
          " smoothing " + std::to_string(o.smoothing) + " T_run " + std::to_string(o.run_threshold) + " T_step " +
          std::to_string(o.step_threshold) + " T_link " + std::to_string(o.link_threshold) + " conn " +
          std::to_string(o.connectivity) + " K " + std::to_string(o.edge_samples) + " spans " +
-         std::to_string(o.keep_spans) + " input_max " + std::to_string(o.input_max);
+         std::to_string(o.keep_spans) + " absorb " + std::to_string(o.absorb_transitions) + " input_max " +
+         std::to_string(o.input_max);
 }
 
 // The fast path (whole image, with labels) against the reference: every field.
@@ -307,6 +309,7 @@ Segmentation SegmentU8(int w, int h, const std::vector<int>& pixels, const Segme
 
 SegmenterOptions Plain() {
   SegmenterOptions o;
+  o.absorb_transitions = false;
   o.smoothing = 0;
   o.run_threshold = 255;
   o.step_threshold = 255;
@@ -708,7 +711,7 @@ TEST(SegmenterProperties, PeakLiveLabelsOnWorstCaseNoise) {
     });
     SegmenterStats st;
     const auto segs = Stream(img.view, o, Feed::kWhole, &st);
-    EXPECT_GT(static_cast<int>(segs.size()), w * h / 2);
+    EXPECT_GT(static_cast<int>(segs.size()), w * h / 3);  // diagonal links join some under 8-connectivity
     EXPECT_LE(st.peak_live_segments, 2 * w);
     EXPECT_GE(st.peak_live_segments, w);
     ExpectMatchesReference(img.view, o);

@@ -22,8 +22,9 @@ namespace segstereo {
 struct SegmenterOptions {
   // Use the 3 colour channels of an RGB(A) input (true) or reduce every pixel
   // to grey = (r + 2g + b + 2) >> 2 first (false). A grey input is always
-  // segmented as grey. Colour costs about 2x the time of grey.
-  bool colour = false;
+  // segmented as grey. Colour halves the segments that leak across depth
+  // edges on Middlebury (docs/SEGMENTER.md) and costs 2-3x the time of grey.
+  bool colour = true;
   // Separable binomial smoothing before segmentation, integer with one
   // rounding, replicated border: 0 = none, 1 = [1 2 1]/4 (x) [1 2 1]/4,
   // 2 = [1 4 6 4 1]/16 (x) the same. Costs 2*smoothing line buffers and
@@ -32,14 +33,19 @@ struct SegmenterOptions {
   // T_run: a pixel continues the current run only while it is within T_run of
   // the run's running mean (every channel). 8-bit intensity units, 0..255;
   // scaled to the input range by input_max.
-  int run_threshold = 8;
+  int run_threshold = 12;
   // T_step: ... and within T_step of the previous pixel (every channel): a run
   // breaks at a strong gradient even if the mean is still close. 0..255,
   // 8-bit units.
-  int step_threshold = 10;
+  int step_threshold = 16;
   // T_link: a run joins an overlapping run of the previous row when their
   // means differ by at most T_link (every channel). 0..255, 8-bit units.
-  int link_threshold = 6;
+  // The main knob against leaking across weak edges (chains of links).
+  int link_threshold = 4;
+  // Transition pixels: a single-pixel run whose value lies between its two
+  // neighbouring pixels (every channel) joins the run of the closer one, so
+  // blurred edges do not leave one-pixel segments behind (docs/SEGMENTER.md).
+  bool absorb_transitions = true;
   // Pixel connectivity between rows: 4 (runs must share a column) or 8
   // (diagonal contact is enough).
   int connectivity = 4;
