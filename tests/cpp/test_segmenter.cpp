@@ -535,6 +535,35 @@ TEST(SegmenterVsReference, StructuredPictures) {
         }
 }
 
+TEST(SegmenterVsReference, FastBlockPathAtItsLimits) {
+  // Wide rows of values that spread by T_run, T_run + 1 or T_run + 2 around
+  // a slowly moving base: blocks of 8 right at the limits of the fast path's
+  // sufficient condition (hi - lo <= T_run, mean within [hi - T, lo + T]),
+  // for the SIMD (uint8) and scalar (uint16) block code, grey and colour.
+  std::mt19937 rng(4242);
+  for (int rep = 0; rep < 24; ++rep) {
+    SegmenterOptions o;
+    o.smoothing = 0;
+    o.colour = rep % 3 == 0;
+    o.run_threshold = 1 + static_cast<int>(rng() % 6);
+    o.step_threshold = 255;
+    o.link_threshold = static_cast<int>(rng() % 4);
+    o.absorb_transitions = rep % 2 == 0;
+    o.keep_spans = true;
+    const int spread = o.run_threshold + static_cast<int>(rng() % 3);
+    const PixelType type = rep % 4 < 2 ? PixelType::kU8 : PixelType::kU16;
+    const int scale = type == PixelType::kU8 ? 1 : 257;
+    const std::uint32_t seed = static_cast<std::uint32_t>(rng());
+    const int w = 64 + static_cast<int>(rng() % 200), h = 3;
+    auto img = MakeImage(w, h, 3, type, Layout::kContiguous, [&](int x, int y, int c) {
+      const int base = 100 + (x / 37) * 3 + y;
+      return (base + static_cast<int>(test::Hash(seed, x, y, c) % static_cast<unsigned>(spread + 1))) * scale;
+    });
+    ExpectMatchesReference(img.view, o);
+    if (HasFatalFailure()) return;
+  }
+}
+
 TEST(SegmenterVsReference, TallNarrowAndWideFlat) {
   // Segments taller than 2K rows exercise the stride doubling and decimation
   // (also across merges); wide rows exercise long run tables.
