@@ -12,7 +12,8 @@ float SubPixelEdge(int x, std::int64_t g_a, std::int64_t g_b, std::int64_t sum_a
     const double mean_b = static_cast<double>(sum_b) / static_cast<double>(n_b);
     const double mid = 0.5 * (mean_a + mean_b);
     t = (mid - static_cast<double>(g_a)) / static_cast<double>(g_b - g_a);
-    t = std::clamp(t, 0.0, 1.0);
+    t = t > 0.0 ? t : 0.0;  // maxsd / minsd: no branch (t is never NaN here)
+    t = t < 1.0 ? t : 1.0;
   }
   return static_cast<float>(static_cast<double>(x - 1) + t);
 }

@@ -321,40 +321,41 @@ int AbsorbTransitions(const std::uint16_t* row, int width, int count, RowRuns& r
   std::int32_t* b = runs.bounds.data();
   // join[i]: run i joins run i+1 (kept in the label array, unused until linking).
   std::int32_t* join = runs.label.data();
-  for (int i = 0; i < count; ++i) join[i] = 0;
+  // Branch-free: single-pixel runs are common in texture and unpredictable.
+  // Runs 1 .. count-2 have both neighbour pixels inside the row.
+  join[0] = 0;
   for (int i = 1; i + 1 < count; ++i) {
     const std::int32_t x = b[i];
-    if (b[i + 1] - x != 1) continue;
     const std::uint16_t* p = row + static_cast<std::size_t>(x) * C;
-    bool between = true;
+    std::uint32_t between = static_cast<std::uint32_t>(b[i + 1] - x == 1);
     std::int32_t dl = 0, dr = 0;
     for (int c = 0; c < C; ++c) {
       const std::int32_t v = p[c], l = p[c - C], r = p[c + C];
-      between &= (v >= std::min(l, r)) & (v <= std::max(l, r));
+      between &= static_cast<std::uint32_t>((v >= std::min(l, r)) & (v <= std::max(l, r)));
       dl += std::abs(v - l);
       dr += std::abs(v - r);
     }
-    if (!between) continue;
-    if (dl <= dr) join[i - 1] = 1;
-    else join[i] = 1;
+    const std::uint32_t left = static_cast<std::uint32_t>(dl <= dr);
+    join[i - 1] |= static_cast<std::int32_t>(between & left);
+    join[i] = static_cast<std::int32_t>(between & (left ^ 1u));
   }
+  join[count - 1] = 0;
   (void)width;
+  // Compact: run i either continues output run out-1 (join[i-1]) or starts run out.
   int out = 0;
   for (int i = 0; i < count; ++i) {
-    if (out > 0 && join[i - 1]) {  // run i continues output run out-1
-      b[out] = b[i + 1];
-      for (int c = 0; c < C; ++c) {
-        runs.sum[c][static_cast<std::size_t>(out - 1)] += runs.sum[c][static_cast<std::size_t>(i)];
-        runs.sum_sq[c][static_cast<std::size_t>(out - 1)] += runs.sum_sq[c][static_cast<std::size_t>(i)];
-      }
-    } else {
-      b[out + 1] = b[i + 1];
-      for (int c = 0; c < C; ++c) {
-        runs.sum[c][static_cast<std::size_t>(out)] = runs.sum[c][static_cast<std::size_t>(i)];
-        runs.sum_sq[c][static_cast<std::size_t>(out)] = runs.sum_sq[c][static_cast<std::size_t>(i)];
-      }
-      ++out;
+    const std::int32_t cont = i > 0 ? join[i - 1] : 0;
+    const int target = out - cont;
+    const std::int64_t keep = -static_cast<std::int64_t>(cont);
+    b[target + 1] = b[i + 1];
+    for (int c = 0; c < C; ++c) {
+      std::int64_t* sum = runs.sum[c].data();
+      std::int64_t* sq = runs.sum_sq[c].data();
+      const std::int64_t si = sum[i], qi = sq[i];  // read before target may overwrite them (target <= i)
+      sum[target] = (sum[target] & keep) + si;
+      sq[target] = (sq[target] & keep) + qi;
     }
+    out = target + 1;
   }
   return out;
 }
@@ -769,8 +770,8 @@ struct LineSegmenter::Impl {
           unl[2 * nu] = i;
           unl[2 * nu + 1] = k;
           nu += ok ? 0 : 1;
-          const bool first = ok & (root < 0);
-          root = first ? r : root;
+          const std::int32_t first = -static_cast<std::int32_t>(ok & (root < 0));  // all ones or 0
+          root = (r & first) | (root & ~first);
           if (ok & (r != root)) root = Merge(root, r);
         }
       }
@@ -907,7 +908,9 @@ struct LineSegmenter::Impl {
       const std::int32_t w = Resolve(h);
       if (w >= 0 && w != slot) L(w).earlier.push_back(seg.id);
     }
-    std::sort(l.earlier.begin(), l.earlier.end());
+    // Ids arrive in increasing order (they are pushed as neighbours close);
+    // only a merge concatenates two lists, so sorting is rarely needed.
+    if (!std::is_sorted(l.earlier.begin(), l.earlier.end())) std::sort(l.earlier.begin(), l.earlier.end());
     l.earlier.erase(std::unique(l.earlier.begin(), l.earlier.end()), l.earlier.end());
     seg.earlier_neighbours.assign(l.earlier.begin(), l.earlier.end());
     if (keep_spans) {
