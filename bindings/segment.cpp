@@ -148,6 +148,7 @@ void BindSegment(py::module_& m) {
       .def_readwrite("connectivity", &SegmenterOptions::connectivity)
       .def_readwrite("edge_samples", &SegmenterOptions::edge_samples)
       .def_readwrite("min_segment_area", &SegmenterOptions::min_segment_area)
+      .def_readwrite("neighbours", &SegmenterOptions::neighbours)
       .def_readwrite("keep_spans", &SegmenterOptions::keep_spans)
       .def_readwrite("input_max", &SegmenterOptions::input_max)
       .def("check", &SegmenterOptions::Check, "Raises ValueError naming the first field out of range.")
@@ -155,7 +156,7 @@ void BindSegment(py::module_& m) {
         return std::vector<std::string>{"colour",         "smoothing",          "run_threshold",
                                         "step_threshold", "link_threshold",     "absorb_transitions",
                                         "connectivity",   "edge_samples",       "min_segment_area",
-                                        "keep_spans",     "input_max"};
+                                        "neighbours",     "keep_spans",         "input_max"};
       });
 
   m.def(

@@ -89,7 +89,6 @@ bool LineFilter::PushImpl(const T* row) {
     next_out_ = rows_in_;
     return true;
   }
-  // The ring slot's channel planes are contiguous, so Reduce writes them all.
   Reduce(row, RingRow(rows_in_));
   ++rows_in_;
   if (rows_in_ - 1 < radius_) return false;  // row y needs rows up to y + r

@@ -806,7 +806,7 @@ struct LineSegmenter::Impl {
   }
 
   template <int C>
-  __attribute__((noinline)) void EndOfRow(int y, const std::uint16_t* row) {
+  void EndOfRow(int y, const std::uint16_t* row) {
     const int m = cur.count;
     std::int32_t* clabel = cur.label.data();
     // 1. Resolve this row's labels (the next row links against roots) and
@@ -835,7 +835,7 @@ struct LineSegmenter::Impl {
     }
     // 2. This row's adjacency, from final roots: horizontally consecutive
     //    runs, and overlapping runs of the previous row that did not link.
-    {
+    if (opt.neighbours) {
       Node* const nd = nodes.data();
       Lists* const ls = lists.data();
       for (int i = 1; i < m; ++i) {

@@ -317,8 +317,9 @@ Segmentation SegmentImageReference(const ImageView& image, const SegmenterOption
         for (int dx = -ext; dx <= ext; ++dx)
           if (x + dx >= 0 && x + dx < w) touch(a, out.labels.at(x + dx, y - 1));
     }
-  for (const auto& [later, earlier] : pairs)
-    out.segments[static_cast<std::size_t>(later)].earlier_neighbours.push_back(earlier);  // set order: sorted
+  if (options.neighbours)
+    for (const auto& [later, earlier] : pairs)
+      out.segments[static_cast<std::size_t>(later)].earlier_neighbours.push_back(earlier);  // set order: sorted
   return out;
 }
 

@@ -72,6 +72,7 @@ SegmenterOptions RandomOptions(std::mt19937& rng, bool colour) {
   o.min_segment_area = static_cast<int>(rng() % 8);
   o.keep_spans = rng() % 2 == 0;
   o.absorb_transitions = rng() % 4 != 0;
+  o.neighbours = rng() % 8 != 0;
   return o;
 }
 
@@ -80,7 +81,8 @@ std::string Describe(const ImageView& v, const SegmenterOptions& o) {
          " smoothing " + std::to_string(o.smoothing) + " T_run " + std::to_string(o.run_threshold) + " T_step " +
          std::to_string(o.step_threshold) + " T_link " + std::to_string(o.link_threshold) + " conn " +
          std::to_string(o.connectivity) + " K " + std::to_string(o.edge_samples) + " spans " +
-         std::to_string(o.keep_spans) + " absorb " + std::to_string(o.absorb_transitions) + " input_max " +
+         std::to_string(o.keep_spans) + " absorb " + std::to_string(o.absorb_transitions) + " neighbours " +
+         std::to_string(o.neighbours) + " input_max " +
          std::to_string(o.input_max);
 }
 
@@ -250,7 +252,8 @@ void ExpectConsistent(const ImageView& view, const SegmenterOptions& opt, const 
       got.insert({e, s.id});
     }
   }
-  ASSERT_EQ(got, expect) << what;
+  if (opt.neighbours) ASSERT_EQ(got, expect) << what;
+  else ASSERT_TRUE(got.empty()) << what << ": neighbours off, yet lists were filled";
 }
 
 // Structured test pictures (grey or colour, value in 0..255).
@@ -782,6 +785,23 @@ TEST(SegmenterProperties, NegativeStrideEqualsFlippedCopy) {
   o.colour = true;
   o.keep_spans = true;
   ExpectSameSegments(SegmentImage(flipped.view, o).segments, SegmentImage(plain.view, o).segments, "flipped");
+}
+
+TEST(SegmenterProperties, NeighboursOffChangesOnlyTheLists) {
+  auto img = MakeImage(45, 33, 3, PixelType::kU8, Layout::kPadded, test::BlobsAndNoise(17, 45, 33, 255, 10));
+  SegmenterOptions on;
+  on.keep_spans = true;
+  SegmenterOptions off = on;
+  off.neighbours = false;
+  auto a = SegmentImage(img.view, on).segments;
+  const auto b = SegmentImage(img.view, off).segments;
+  std::size_t listed = 0;
+  for (Segment& s : a) {
+    listed += s.earlier_neighbours.size();
+    s.earlier_neighbours.clear();
+  }
+  EXPECT_GT(listed, a.size());  // the lists were not empty with neighbours on
+  ExpectSameSegments(a, b, "neighbours off");
 }
 
 TEST(SegmenterProperties, PaintLabelsNeedsSpans) {

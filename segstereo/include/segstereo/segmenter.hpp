@@ -55,6 +55,9 @@ struct SegmenterOptions {
   // Segments with area (pixels) below this are still emitted, with
   // Segment::small = true. >= 0; 0 marks none.
   std::int64_t min_segment_area = 16;
+  // Fill Segment::earlier_neighbours (the adjacency graph). About a fifth of
+  // the time on textured images; off leaves the lists empty.
+  bool neighbours = true;
   // Fill Segment::spans (all runs of the segment). Costs memory proportional
   // to the number of runs of the live segments.
   bool keep_spans = false;
