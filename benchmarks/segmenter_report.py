@@ -73,8 +73,8 @@ def main(argv: list[str] | None = None) -> int:
 
     print("\n## Segments per megapixel against resolution (same scene), default options\n")
     print("| scene | size | W x H | MP | mode | segments | seg/MP | small (< 16 px) | px in small | "
-          "ns/px (median) | peak RSS | frame |")
-    print("| --- | --- | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+          "ns/px (median) | segmenter state | peak RSS | frame |")
+    print("| --- | --- | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     for scene in args.scenes:
         q = args.data / "middlebury2014_Q" / scene / "im0.png"
         hpath = args.data / "middlebury2014_H" / scene / "im0.png"

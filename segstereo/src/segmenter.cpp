@@ -45,8 +45,8 @@ std::string Field(const char* name, const std::string& what) {
 }
 
 // One label slot: a union-find node and the descriptor accumulators. Only
-// what is touched per run is here (about 160 bytes), so the live slots stay
-// in L1; the variable-size lists are in a parallel array (Lists).
+// what is touched per run is here (160 bytes), so that more live slots fit
+// in the caches; the variable-size lists are in a parallel array (Lists).
 struct Node {
   std::int32_t parent = 0;
   std::uint32_t gen = 1;
@@ -205,7 +205,7 @@ int DetectRuns(const std::uint16_t* row, int width, std::int64_t t_run, std::int
   // p(c, x): channel c of pixel x of the interleaved work row.
   const auto p = [row](int c, int x) -> std::int64_t { return row[static_cast<std::size_t>(x) * C + c]; };
   {
-    // 32-bit lanes, written so that the compiler vectorises it.
+    // Written so that the compiler vectorises it.
     const std::uint32_t two_t_step = static_cast<std::uint32_t>(2 * t_step);
     const std::uint32_t ts = static_cast<std::uint32_t>(t_step);
     step_ok[0] = 0;
@@ -316,7 +316,7 @@ int DetectRuns(const std::uint16_t* row, int width, std::int64_t t_run, std::int
 // goes right or i+1 goes left. Noise spikes and one-pixel-wide lines are not
 // between their neighbours and stay. Compacts the run table in place.
 template <int C>
-int AbsorbTransitions(const std::uint16_t* row, int width, int count, RowRuns& runs) {
+int AbsorbTransitions(const std::uint16_t* row, int count, RowRuns& runs) {
   if (count < 3) return count;
   std::int32_t* b = runs.bounds.data();
   // join[i]: run i joins run i+1 (kept in the label array, unused until linking).
@@ -340,7 +340,6 @@ int AbsorbTransitions(const std::uint16_t* row, int width, int count, RowRuns& r
     join[i] = static_cast<std::int32_t>(between & (left ^ 1u));
   }
   join[count - 1] = 0;
-  (void)width;
   // Compact: run i either continues output run out-1 (join[i-1]) or starts run out.
   int out = 0;
   for (int i = 0; i < count; ++i) {
@@ -366,8 +365,6 @@ void AppendInto(V& dst, V& src) {
   dst.insert(dst.end(), src.begin(), src.end());
   src.clear();
 }
-
-}  // namespace
 
 // Records that roots a and b touch (nothing if a == b): appends each to the
 // other's list unless b is in a's cache of recent partners (then the pair is
@@ -399,6 +396,9 @@ inline bool AddAdjacency(Node* nd, Lists* ls, std::int32_t a, std::int32_t b) {
   nb.cache_next += add;
   return (la.size >= la.limit) | (lb.size >= lb.limit);
 }
+
+}  // namespace
+
 
 void SegmenterOptions::Check() const {
   if (smoothing < 0 || smoothing > 2)
@@ -456,6 +456,7 @@ struct LineSegmenter::Impl {
 
   Impl(int width_, int channels_, PixelType type_, const SegmenterOptions& options, int height)
       : opt(options), width(width_), in_channels(channels_), type(type_), declared_height(height),
+        // Validate first (comma operator) so that errors name the segmenter's arguments, not the filter's.
         filter((Validate(width_, channels_, type_, options, height), width_), channels_, type_, options.colour,
                options.smoothing) {
     channels = filter.channels();
@@ -931,7 +932,7 @@ struct LineSegmenter::Impl {
     const std::uint16_t* row = filter.Row();
     cur.count = type == PixelType::kU8 ? DetectRuns<C, true>(row, width, t_run, t_step, step_ok.data(), cur)
                                        : DetectRuns<C, false>(row, width, t_run, t_step, step_ok.data(), cur);
-    if (opt.absorb_transitions) cur.count = AbsorbTransitions<C>(row, width, cur.count, cur);
+    if (opt.absorb_transitions) cur.count = AbsorbTransitions<C>(row, cur.count, cur);
     stats.runs += cur.count;
     stats.peak_runs_per_row = std::max(stats.peak_runs_per_row, cur.count);
     Link<C>(y);
