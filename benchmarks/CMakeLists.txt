@@ -16,3 +16,13 @@ endfunction()
 
 segstereo_add_benchmark(bench_evaluate bench_evaluate.cpp)
 segstereo_add_benchmark(bench_sgbm bench_sgbm.cpp)
+
+# Segmenter: time per pixel (Google Benchmark) and a streaming peak-memory tool.
+add_executable(bench_segmenter bench_segmenter.cpp)
+target_link_libraries(bench_segmenter PRIVATE segstereo::segstereo benchmark::benchmark ${OpenCV_LIBS})
+target_include_directories(bench_segmenter SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_options(bench_segmenter PRIVATE ${SEGSTEREO_WARNINGS})
+add_executable(segmenter_stream segmenter_stream.cpp)
+target_link_libraries(segmenter_stream PRIVATE segstereo::segstereo ${OpenCV_LIBS})
+target_include_directories(segmenter_stream SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_options(segmenter_stream PRIVATE ${SEGSTEREO_WARNINGS})

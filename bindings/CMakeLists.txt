@@ -11,6 +11,7 @@ find_package(pybind11 CONFIG REQUIRED HINTS ${_py_pybind11_dir})
 python_add_library(_core MODULE WITH_SOABI
   module.cpp
   numpy_convert.cpp
+  segment.cpp
   io.cpp
   evaluate.cpp
   sgbm.cpp

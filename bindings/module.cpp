@@ -9,8 +9,9 @@ namespace segstereo::py_bind {
 void BindIo(py::module_& m);
 void BindEvaluate(py::module_& m);
 void BindSgbm(py::module_& m);
+void BindSegment(py::module_& m);
 void BindMatch(py::module_& m);
-void BindSynth(py::module_& m);  // synth.cpp
+void BindSynth(py::module_& m);
 void BindResize(py::module_& m);
 }  // namespace segstereo::py_bind
 
@@ -20,6 +21,7 @@ PYBIND11_MODULE(_core, m) {
   segstereo::py_bind::BindIo(m);
   segstereo::py_bind::BindEvaluate(m);
   segstereo::py_bind::BindSgbm(m);
+  segstereo::py_bind::BindSegment(m);  // before BindMatch: MatcherOptions holds SegmenterOptions
   segstereo::py_bind::BindMatch(m);
   segstereo::py_bind::BindSynth(m);
   segstereo::py_bind::BindResize(m);

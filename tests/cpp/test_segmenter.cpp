@@ -71,6 +71,8 @@ SegmenterOptions RandomOptions(std::mt19937& rng, bool colour) {
   o.edge_samples = 2 + static_cast<int>(rng() % 4);
   o.min_segment_area = static_cast<int>(rng() % 8);
   o.keep_spans = rng() % 2 == 0;
+  o.absorb_transitions = rng() % 4 != 0;
+  o.neighbours = rng() % 8 != 0;
   return o;
 }
 
@@ -79,7 +81,9 @@ std::string Describe(const ImageView& v, const SegmenterOptions& o) {
          " smoothing " + std::to_string(o.smoothing) + " T_run " + std::to_string(o.run_threshold) + " T_step " +
          std::to_string(o.step_threshold) + " T_link " + std::to_string(o.link_threshold) + " conn " +
          std::to_string(o.connectivity) + " K " + std::to_string(o.edge_samples) + " spans " +
-         std::to_string(o.keep_spans) + " input_max " + std::to_string(o.input_max);
+         std::to_string(o.keep_spans) + " absorb " + std::to_string(o.absorb_transitions) + " neighbours " +
+         std::to_string(o.neighbours) + " input_max " +
+         std::to_string(o.input_max);
 }
 
 // The fast path (whole image, with labels) against the reference: every field.
@@ -248,7 +252,8 @@ void ExpectConsistent(const ImageView& view, const SegmenterOptions& opt, const 
       got.insert({e, s.id});
     }
   }
-  ASSERT_EQ(got, expect) << what;
+  if (opt.neighbours) ASSERT_EQ(got, expect) << what;
+  else ASSERT_TRUE(got.empty()) << what << ": neighbours off, yet lists were filled";
 }
 
 // Structured test pictures (grey or colour, value in 0..255).
@@ -307,6 +312,7 @@ Segmentation SegmentU8(int w, int h, const std::vector<int>& pixels, const Segme
 
 SegmenterOptions Plain() {
   SegmenterOptions o;
+  o.absorb_transitions = false;
   o.smoothing = 0;
   o.run_threshold = 255;
   o.step_threshold = 255;
@@ -532,6 +538,35 @@ TEST(SegmenterVsReference, StructuredPictures) {
         }
 }
 
+TEST(SegmenterVsReference, FastBlockPathAtItsLimits) {
+  // Wide rows of values that spread by T_run, T_run + 1 or T_run + 2 around
+  // a slowly moving base: blocks of 8 right at the limits of the fast path's
+  // sufficient condition (hi - lo <= T_run, mean within [hi - T, lo + T]),
+  // for the SIMD (uint8) and scalar (uint16) block code, grey and colour.
+  std::mt19937 rng(4242);
+  for (int rep = 0; rep < 24; ++rep) {
+    SegmenterOptions o;
+    o.smoothing = 0;
+    o.colour = rep % 3 == 0;
+    o.run_threshold = 1 + static_cast<int>(rng() % 6);
+    o.step_threshold = 255;
+    o.link_threshold = static_cast<int>(rng() % 4);
+    o.absorb_transitions = rep % 2 == 0;
+    o.keep_spans = true;
+    const int spread = o.run_threshold + static_cast<int>(rng() % 3);
+    const PixelType type = rep % 4 < 2 ? PixelType::kU8 : PixelType::kU16;
+    const int scale = type == PixelType::kU8 ? 1 : 257;
+    const std::uint32_t seed = static_cast<std::uint32_t>(rng());
+    const int w = 64 + static_cast<int>(rng() % 200), h = 3;
+    auto img = MakeImage(w, h, 3, type, Layout::kContiguous, [&](int x, int y, int c) {
+      const int base = 100 + (x / 37) * 3 + y;
+      return (base + static_cast<int>(test::Hash(seed, x, y, c) % static_cast<unsigned>(spread + 1))) * scale;
+    });
+    ExpectMatchesReference(img.view, o);
+    if (HasFatalFailure()) return;
+  }
+}
+
 TEST(SegmenterVsReference, TallNarrowAndWideFlat) {
   // Segments taller than 2K rows exercise the stride doubling and decimation
   // (also across merges); wide rows exercise long run tables.
@@ -695,17 +730,24 @@ TEST(SegmenterProperties, MemoryIsBoundedByTheWidth) {
 }
 
 TEST(SegmenterProperties, PeakLiveLabelsOnWorstCaseNoise) {
-  // Single-pixel runs everywhere (T = 0 on noise): every pixel a segment.
+  // Single-pixel runs everywhere (T = 0 on noise): every pixel a segment, and
+  // under 8-connectivity every run overlaps three runs above (the most
+  // overlaps a row can have).
   const int w = 41, h = 30;
-  SegmenterOptions o = Plain();
-  o.run_threshold = o.step_threshold = o.link_threshold = 0;
-  auto img = MakeImage(w, h, 1, PixelType::kU8, Layout::kContiguous,
-                       [](int x, int y, int) { return (x + y) % 2 ? 255 : static_cast<int>(test::Hash(1, x, y, 0) % 250); });
-  SegmenterStats st;
-  const auto segs = Stream(img.view, o, Feed::kWhole, &st);
-  EXPECT_GT(static_cast<int>(segs.size()), w * h / 2);
-  EXPECT_LE(st.peak_live_segments, 2 * w);
-  EXPECT_GE(st.peak_live_segments, w);
+  for (const int conn : {4, 8}) {
+    SegmenterOptions o = Plain();
+    o.run_threshold = o.step_threshold = o.link_threshold = 0;
+    o.connectivity = conn;
+    auto img = MakeImage(w, h, 1, PixelType::kU8, Layout::kContiguous, [](int x, int y, int) {
+      return (x + y) % 2 ? 255 : static_cast<int>(test::Hash(1, x, y, 0) % 250);
+    });
+    SegmenterStats st;
+    const auto segs = Stream(img.view, o, Feed::kWhole, &st);
+    EXPECT_GT(static_cast<int>(segs.size()), w * h / 3);  // diagonal links join some under 8-connectivity
+    EXPECT_LE(st.peak_live_segments, 2 * w);
+    EXPECT_GE(st.peak_live_segments, w);
+    ExpectMatchesReference(img.view, o);
+  }
 }
 
 TEST(SegmenterProperties, ReusableAfterFinishAndAfterReset) {
@@ -743,6 +785,23 @@ TEST(SegmenterProperties, NegativeStrideEqualsFlippedCopy) {
   o.colour = true;
   o.keep_spans = true;
   ExpectSameSegments(SegmentImage(flipped.view, o).segments, SegmentImage(plain.view, o).segments, "flipped");
+}
+
+TEST(SegmenterProperties, NeighboursOffChangesOnlyTheLists) {
+  auto img = MakeImage(45, 33, 3, PixelType::kU8, Layout::kPadded, test::BlobsAndNoise(17, 45, 33, 255, 10));
+  SegmenterOptions on;
+  on.keep_spans = true;
+  SegmenterOptions off = on;
+  off.neighbours = false;
+  auto a = SegmentImage(img.view, on).segments;
+  const auto b = SegmentImage(img.view, off).segments;
+  std::size_t listed = 0;
+  for (Segment& s : a) {
+    listed += s.earlier_neighbours.size();
+    s.earlier_neighbours.clear();
+  }
+  EXPECT_GT(listed, a.size());  // the lists were not empty with neighbours on
+  ExpectSameSegments(a, b, "neighbours off");
 }
 
 TEST(SegmenterProperties, PaintLabelsNeedsSpans) {
