@@ -94,7 +94,8 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"| {scene} | {size} | {r['width']}x{r['height']} | {r['megapixels']:.2f} | "
                       f"{'grey' if grey else 'colour'} | {r['segments']} | {r['segments_per_mp']:.0f} | "
                       f"{r['small_segments']} | {100 * r['small_area_fraction']:.1f}% | {r['median_ns_per_px']:.2f} | "
-                      f"{r['peak_rss_kb'] / 1024:.0f} MB | {r['frame_bytes'] / 1e6:.1f} MB |")
+                      f"{r['state_bytes'] / 1e6:.2f} MB | {r['peak_rss_kb'] / 1024:.0f} MB | "
+                      f"{r['frame_bytes'] / 1e6:.1f} MB |")
     if args.json:
         args.json.write_text(json.dumps(results, indent=1))
     return 0
