@@ -46,20 +46,6 @@ py::dict StatsDict(const MatcherStats& s) {
 }  // namespace
 
 void BindMatch(py::module_& m) {
-  // TEMPORARY until the segmenter bindings land: register SegmenterOptions if nobody did.
-  if (!py::detail::get_type_info(typeid(SegmenterOptions))) {
-    py::class_<SegmenterOptions>(m, "SegmenterOptions")
-        .def(py::init<>())
-        .def_readwrite("colour", &SegmenterOptions::colour)
-        .def_readwrite("smoothing", &SegmenterOptions::smoothing)
-        .def_readwrite("run_threshold", &SegmenterOptions::run_threshold)
-        .def_readwrite("step_threshold", &SegmenterOptions::step_threshold)
-        .def_readwrite("link_threshold", &SegmenterOptions::link_threshold)
-        .def_readwrite("connectivity", &SegmenterOptions::connectivity)
-        .def_readwrite("edge_samples", &SegmenterOptions::edge_samples)
-        .def_readwrite("min_segment_area", &SegmenterOptions::min_segment_area)
-        .def_readwrite("input_max", &SegmenterOptions::input_max);
-  }
   py::class_<SegmentMatcherOptions>(m, "SegmentMatcherOptions", "Segment-space correspondence options (segment_matcher.hpp).")
       .def(py::init<>())
       .def_readwrite("candidates", &SegmentMatcherOptions::candidates)
