@@ -130,6 +130,62 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
     return c / static_cast<double>(std::max<std::size_t>(1, first[i + 1] - first[i]));
   };
 
+  // The local search evaluates many small perturbations of one plane: the
+  // per-sample Hamming distances at the integer disparities around the base
+  // plane are read from the images once (kLocal on each side) and the
+  // perturbed costs interpolated from them; the same sums as cost(), so the
+  // results are identical, with a fraction of the memory traffic.
+  constexpr int kLocal = 4;
+  constexpr int kSpan = 2 * kLocal + 2;
+  std::vector<int> local_base;
+  std::vector<int> local_h;  // -1: outside the right view
+  auto load_local = [&](std::size_t i, const Plane& p) {
+    const std::size_t m = first[i + 1] - first[i];
+    local_base.resize(m);
+    local_h.resize(m * kSpan);
+    for (std::size_t k = 0; k < m; ++k) {
+      const Sample& s = samples[first[i] + k];
+      const int b = static_cast<int>(std::floor(std::clamp(p(s.x, s.y), o.min_disparity, o.max_disparity)));
+      local_base[k] = b;
+      const std::size_t row = static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
+      const std::uint32_t a = cl[row + static_cast<std::size_t>(s.x)];
+      for (int j = 0; j < kSpan; ++j) {
+        const long xr = s.x - static_cast<long>(b - kLocal + j);
+        local_h[k * kSpan + static_cast<std::size_t>(j)] =
+            xr < 0 || xr >= w ? -1 : __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(xr)]);
+      }
+    }
+  };
+  auto local_cost = [&](std::size_t i, const Plane& p) {
+    double c = 0;
+    const std::size_t m = first[i + 1] - first[i];
+    for (std::size_t k = 0; k < m; ++k) {
+      const Sample& s = samples[first[i] + k];
+      const double d = std::clamp(p(s.x, s.y), o.min_disparity, o.max_disparity);
+      const double fl = std::floor(d);
+      const double f = d - fl;
+      const long j = static_cast<long>(fl) - local_base[k] + kLocal;
+      long h0, h1;
+      if (j >= 0 && j + 1 < kSpan) {
+        h0 = local_h[k * kSpan + static_cast<std::size_t>(j)];
+        h1 = local_h[k * kSpan + static_cast<std::size_t>(j) + 1];
+      } else {  // beyond the cached window: read the images
+        const long x0 = s.x - static_cast<long>(fl), x1 = x0 - 1;
+        const std::size_t row = static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
+        const std::uint32_t a = cl[row + static_cast<std::size_t>(s.x)];
+        h0 = x0 < 0 || x0 >= w ? -1 : __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(x0)]);
+        h1 = x1 < 0 || x1 >= w ? -1 : __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(x1)]);
+      }
+      if (h0 < 0 || h1 < 0) {
+        c += outside;
+        continue;
+      }
+      c += (1.0 - f) * static_cast<double>(h0) + f * static_cast<double>(h1);
+    }
+    ++st.evaluations;
+    return c / static_cast<double>(std::max<std::size_t>(1, m));
+  };
+
   std::vector<Plane>& pl = *planes;
   std::vector<double> own(n, 0);
   for (std::size_t i = 0; i < n; ++i) own[i] = pl[i].valid ? cost(i, pl[i]) : 1e30;
@@ -162,6 +218,7 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
         // only for a clearly lower cost; the others for any real improvement.
         const double keep = reliable[i] && !changed[i] ? o.keep_ratio : 1.0 - o.refine_margin;
         const double ex = std::max(1, sg.width()), ey = std::max(1, sg.height());
+        load_local(i, pl[i]);
         for (double delta = o.refine_step; delta >= o.refine_min_step * 0.999; delta *= 0.5) {
           bool improved = true;
           while (improved) {
@@ -183,7 +240,7 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
                 q.c -= db * sg.cy();
                 q.fronto = false;
               }
-              const double c = cost(i, q);
+              const double c = local_cost(i, q);
               if (c < own[i] * keep - 1e-9) {
                 pl[i] = q;
                 own[i] = c;
