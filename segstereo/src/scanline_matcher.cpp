@@ -103,17 +103,25 @@ std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments,
     if (s.area > 0 && s.spans.empty())
       throw InvalidArgument("ExtractSampledRows: segment " + std::to_string(s.id) +
                             " has no spans (segment with keep_spans)");
-    for (const Span& sp : s.spans) {
-      if (sp.y < first_row || (sp.y - first_row) % stride) continue;
-      if (sp.y >= image.height || sp.x0 < 0 || sp.x1 > image.width || sp.x0 >= sp.x1)
-        throw InvalidArgument("ExtractSampledRows: span outside the image in segment " + std::to_string(s.id));
-      RowRun r;
-      r.x0 = sp.x0;
-      r.x1 = sp.x1;
-      r.left = static_cast<float>(sp.x0) - 0.5f;
-      r.right = static_cast<float>(sp.x1) - 0.5f;
-      r.segment = merge_small && s.small ? -1 : s.id;
-      rows[static_cast<std::size_t>((sp.y - first_row) / stride)].runs.push_back(r);
+    // Only the sampled rows inside [y0, y1]: spans are sorted by (y, x0), so
+    // each sampled row's spans are found by binary search; most segments
+    // cross no sampled row at all.
+    const int r0 = std::max(first_row, first_row + (s.y0 - first_row + stride - 1) / stride * stride);
+    for (int y = r0; y <= s.y1; y += stride) {
+      auto it = std::lower_bound(s.spans.begin(), s.spans.end(), y,
+                                 [](const Span& sp, int row) { return sp.y < row; });
+      for (; it != s.spans.end() && it->y == y; ++it) {
+        const Span& sp = *it;
+        if (sp.y >= image.height || sp.x0 < 0 || sp.x1 > image.width || sp.x0 >= sp.x1)
+          throw InvalidArgument("ExtractSampledRows: span outside the image in segment " + std::to_string(s.id));
+        RowRun r;
+        r.x0 = sp.x0;
+        r.x1 = sp.x1;
+        r.left = static_cast<float>(sp.x0) - 0.5f;
+        r.right = static_cast<float>(sp.x1) - 0.5f;
+        r.segment = merge_small && s.small ? -1 : s.id;
+        rows[static_cast<std::size_t>((sp.y - first_row) / stride)].runs.push_back(r);
+      }
     }
   }
   for (SampledRow& sr : rows) {

@@ -23,7 +23,7 @@ std::int32_t Find(std::vector<std::int32_t>& parent, std::int32_t x) {
 
 }  // namespace
 
-SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int64_t min_area) {
+SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int64_t min_area, bool describe) {
   if (min_area < 0) throw InvalidArgument("GroupSmallSegments: min_area must be >= 0");
   const std::size_t n = segments.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -116,6 +116,15 @@ SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int6
   SegmentGroups g;
   g.group_of.assign(n, -1);
   std::vector<std::int32_t> root_group(n, -1);
+  if (!describe) {
+    std::int32_t count = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t r = static_cast<std::size_t>(Find(parent, static_cast<std::int32_t>(i)));
+      if (root_group[r] < 0) root_group[r] = count++;
+      g.group_of[i] = root_group[r];
+    }
+    return g;
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t r = Find(parent, static_cast<std::int32_t>(i));
     if (root_group[static_cast<std::size_t>(r)] < 0) {

@@ -262,7 +262,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     lrows = ExtractSampledRows(ls, left, stride, first, iscale);
     rrows = ExtractSampledRows(rs, right, stride, first, iscale);
     RelabelRuns(lg.group_of, &lrows);
-    RelabelRuns(GroupSmallSegments(rs, group_area).group_of, &rrows);
+    RelabelRuns(GroupSmallSegments(rs, group_area, /*describe=*/false).group_of, &rrows);
     const int min_run = static_cast<int>(std::lround(o.min_run_fraction * width));
     AbsorbShortRuns(min_run, &lrows);
     AbsorbShortRuns(min_run, &rrows);

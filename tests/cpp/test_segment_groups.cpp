@@ -159,6 +159,7 @@ TEST(SegmentGroups, EqualsTheReferenceOnRandomTilings) {
     const std::int64_t min_area = 2 + seed % 12;
     SegmentGroups g = GroupSmallSegments(segs, min_area);
     CheckGroupsAgainstMembers(segs, g, min_area);
+    EXPECT_EQ(GroupSmallSegments(segs, min_area, /*describe=*/false).group_of, g.group_of);
     std::vector<int> ref = GroupsReference(segs, min_area);
     // Same partition (group ids differ: compare "same group" relations).
     for (std::size_t i = 0; i < segs.size(); ++i)

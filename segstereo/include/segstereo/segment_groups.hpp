@@ -24,9 +24,9 @@ struct SegmentGroups {
 };
 
 // min_area: segments with area < min_area join a neighbour; 0 keeps every
-// segment in a group of its own. intensity_scale: input units per 8-bit level
-// (only ties in colour matter, so any positive value gives the same groups
-// up to rounding). Group ids follow the smallest member id.
-SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int64_t min_area);
+// segment in a group of its own. Group ids follow the smallest member id.
+// describe = false fills group_of only (groups and members stay empty).
+SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int64_t min_area,
+                                 bool describe = true);
 
 }  // namespace segstereo
