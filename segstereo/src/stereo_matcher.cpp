@@ -14,8 +14,9 @@ namespace segstereo {
 SegmenterOptions MatcherSegmenterOptions() {
   SegmenterOptions o;
   o.colour = true;
+  o.run_threshold = 8;
+  o.step_threshold = 4;
   o.link_threshold = 3;
-  o.step_threshold = 6;
   o.min_segment_area = 8;
   return o;
 }

@@ -28,7 +28,7 @@ struct PlaneSelectorOptions {
   std::string pattern = "dense5x5";
   // A reliable segment keeps its own plane unless a candidate's cost is
   // below keep_ratio times its own. (0, 1].
-  double keep_ratio = 0.8;
+  double keep_ratio = 0.9;
   // Samples whose correspondence falls outside the right view cost this
   // fraction of the comparisons. [0, 1].
   double outside_cost = 0.5;
