@@ -53,8 +53,11 @@ def default_jobs() -> int:
 
 def _method_options(config: EvalConfig, name: str) -> Dict[str, Any]:
     given = dict(config.options.get(name, {}))
-    if config.single_thread and "threads" in _methods.method_info(name).options:
+    declared = _methods.method_info(name).options
+    if config.single_thread and "threads" in declared:
         given.setdefault("threads", 1)
+    if config.figures_dir is not None and "keep_labels" in declared:
+        given.setdefault("keep_labels", True)  # the report draws the segment overlay from them
     return given
 
 

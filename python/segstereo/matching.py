@@ -137,8 +137,7 @@ def _registry_defaults() -> dict[str, Any]:
 
 
 def _segstereo_method(scene, **options: Any) -> MatchResult:
-    # Reports draw the segment overlay from the labels.
-    options.setdefault("keep_labels", True)
+    # (eval --report asks for keep_labels, to draw the segment overlay.)
     return match(scene.left, scene.right, ndisp=int(scene.ndisp), min_disparity=0.0, **options)
 
 

@@ -64,28 +64,52 @@ CensusPattern NamedCensus(const std::string& name) {
   throw InvalidArgument("unknown census pattern '" + name + "'; allowed: dense5x5, dense7x7, dense9x7, sparse9x7");
 }
 
+void GreyRow(const ImageView& image, int y, std::uint16_t* o) {
+  const int c = image.channels, w = image.width;
+  auto convert = [&](const auto* row) {
+    if (c == 1) {
+      for (int x = 0; x < w; ++x) o[x] = row[x];
+    } else {
+      for (int x = 0; x < w; ++x) {
+        const auto* p = row + static_cast<std::ptrdiff_t>(x) * c;
+        o[x] = static_cast<std::uint16_t>((std::uint32_t{p[0]} + 2u * p[1] + p[2] + 2u) >> 2);
+      }
+    }
+  };
+  if (image.type == PixelType::kU8)
+    convert(image.row<std::uint8_t>(y));
+  else
+    convert(image.row<std::uint16_t>(y));
+}
+
 Image<std::uint16_t> ToGrey16(const ImageView& image) {
   CheckInputImage(image, "image");
   Image<std::uint16_t> out(image.width, image.height);
-  const int c = image.channels;
-  for (int y = 0; y < image.height; ++y) {
-    std::uint16_t* o = out.row(y);
-    auto convert = [&](const auto* row) {
-      if (c == 1) {
-        for (int x = 0; x < image.width; ++x) o[x] = row[x];
-      } else {
-        for (int x = 0; x < image.width; ++x) {
-          const auto* p = row + static_cast<std::ptrdiff_t>(x) * c;
-          o[x] = static_cast<std::uint16_t>((std::uint32_t{p[0]} + 2u * p[1] + p[2] + 2u) >> 2);
-        }
-      }
-    };
-    if (image.type == PixelType::kU8)
-      convert(image.row<std::uint8_t>(y));
-    else
-      convert(image.row<std::uint16_t>(y));
-  }
+  for (int y = 0; y < image.height; ++y) GreyRow(image, y, out.row(y));
   return out;
+}
+
+GreyRowRing::GreyRowRing(const ImageView& view, int radius)
+    : view_(view), radius_(radius), rows_(static_cast<std::size_t>(2 * radius + 1)) {
+  CheckInputImage(view, "image");
+  if (radius < 0) throw InvalidArgument("GreyRowRing: radius must be >= 0");
+  for (auto& r : rows_) r.assign(static_cast<std::size_t>(view.width), 0);
+  tags_.assign(rows_.size(), -1);
+}
+
+void GreyRowRing::Window(int y, std::vector<const std::uint16_t*>* out) {
+  out->resize(static_cast<std::size_t>(2 * radius_ + 1));
+  for (int dy = -radius_; dy <= radius_; ++dy)
+    (*out)[static_cast<std::size_t>(dy + radius_)] = Row(std::clamp(y + dy, 0, view_.height - 1));
+}
+
+const std::uint16_t* GreyRowRing::Row(int y) {
+  const std::size_t slot = static_cast<std::size_t>(y) % rows_.size();
+  if (tags_[slot] != y) {
+    tags_[slot] = y;
+    GreyRow(view_, y, rows_[slot].data());
+  }
+  return rows_[slot].data();
 }
 
 namespace {

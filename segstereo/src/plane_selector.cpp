@@ -29,14 +29,15 @@ void PlaneSelectorOptions::Check() const {
 
 namespace {
 
-// Whole-view census (32-bit words).
-std::vector<std::uint32_t> CensusImage(const Image<std::uint16_t>& grey, const CensusPattern& pattern) {
-  const int w = grey.width(), h = grey.height(), ry = pattern.radius_y();
+// Whole-view census (32-bit words), streaming the grey rows (no grey frame).
+std::vector<std::uint32_t> CensusImage(const ImageView& view, const CensusPattern& pattern) {
+  const int w = view.width, h = view.height, ry = pattern.radius_y();
   std::vector<std::uint32_t> out(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  GreyRowRing grey(view, ry);
   std::vector<std::uint16_t> scratch;
-  std::vector<const std::uint16_t*> rows(static_cast<std::size_t>(2 * ry + 1));
+  std::vector<const std::uint16_t*> rows;
   for (int y = 0; y < h; ++y) {
-    for (int dy = -ry; dy <= ry; ++dy) rows[static_cast<std::size_t>(dy + ry)] = grey.row(std::clamp(y + dy, 0, h - 1));
+    grey.Window(y, &rows);
     CensusRow32(rows.data(), w, pattern, out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w), &scratch);
   }
   return out;
@@ -68,8 +69,7 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
   }
   const CensusPattern pattern = NamedCensus(o.pattern);
   const int bits = static_cast<int>(pattern.pairs.size());
-  const std::vector<std::uint32_t> cl = CensusImage(ToGrey16(left), pattern);
-  const std::vector<std::uint32_t> cr = CensusImage(ToGrey16(right), pattern);
+  const std::vector<std::uint32_t> cl = CensusImage(left, pattern), cr = CensusImage(right, pattern);
   const int w = left.width;
 
   // Samples per unit, evenly through its pixels (its members' spans in order):

@@ -106,51 +106,6 @@ void CheckRefineInputs(const ImageView& left, const ImageView& right, const Disp
                           std::to_string(left.height) + "x1");
 }
 
-// Grey rows of one view computed on demand into a ring of 2*ry+1 rows.
-class GreyRing {
- public:
-  GreyRing(const ImageView& v, int ry) : view_(v), ry_(ry), rows_(static_cast<std::size_t>(2 * ry + 1)) {
-    for (auto& r : rows_) r.assign(static_cast<std::size_t>(v.width), 0);
-    tags_.assign(rows_.size(), -1);
-  }
-  // Pointers to the clamped rows y-ry .. y+ry.
-  void Window(int y, std::vector<const std::uint16_t*>* out) {
-    out->resize(static_cast<std::size_t>(2 * ry_ + 1));
-    for (int dy = -ry_; dy <= ry_; ++dy) (*out)[static_cast<std::size_t>(dy + ry_)] = Row(std::clamp(y + dy, 0, view_.height - 1));
-  }
-
- private:
-  const std::uint16_t* Row(int y) {
-    const std::size_t slot = static_cast<std::size_t>(y) % rows_.size();
-    if (tags_[slot] != y) {
-      tags_[slot] = y;
-      ConvertRow(y, rows_[slot].data());
-    }
-    return rows_[slot].data();
-  }
-  void ConvertRow(int y, std::uint16_t* o) const {
-    const int c = view_.channels, w = view_.width;
-    auto convert = [&](const auto* row) {
-      if (c == 1) {
-        for (int x = 0; x < w; ++x) o[x] = row[x];
-      } else {
-        for (int x = 0; x < w; ++x) {
-          const auto* p = row + static_cast<std::ptrdiff_t>(x) * c;
-          o[x] = static_cast<std::uint16_t>((std::uint32_t{p[0]} + 2u * p[1] + p[2] + 2u) >> 2);
-        }
-      }
-    };
-    if (view_.type == PixelType::kU8)
-      convert(view_.row<std::uint8_t>(y));
-    else
-      convert(view_.row<std::uint16_t>(y));
-  }
-  ImageView view_;
-  int ry_;
-  std::vector<std::vector<std::uint16_t>> rows_;
-  std::vector<int> tags_;
-};
-
 }  // namespace
 
 DisparityImage RefineDisparity(const ImageView& left, const ImageView& right, const DisparityImage& coarse,
@@ -161,7 +116,7 @@ DisparityImage RefineDisparity(const ImageView& left, const ImageView& right, co
   const int w = left.width, h = left.height, r = options.radius, n = 2 * r + 1, a = options.window / 2;
   const int bits = static_cast<int>(pattern.pairs.size());
   const int ry = pattern.radius_y();
-  GreyRing gl(left, ry), gr(right, ry);
+  GreyRowRing gl(left, ry), gr(right, ry);
   std::vector<const std::uint16_t*> win;
   std::vector<std::uint16_t> scratch;
   std::vector<std::uint64_t> cl(static_cast<std::size_t>(w)), cr(static_cast<std::size_t>(w));

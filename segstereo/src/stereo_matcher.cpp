@@ -237,7 +237,11 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   const double area = static_cast<double>(width) * static_cast<double>(height);
   so.min_segment_area = std::max<std::int64_t>(so.min_segment_area,
                                                static_cast<std::int64_t>(std::ceil(o.min_segment_fraction * area)));
-  SegmenterOptions so_left = so, so_right = so;
+  SegmenterOptions so_left, so_right;
+  // The scanline path never reads the edge samples (they serve the
+  // descriptor path): keep the fewest the segmenter allows (memory).
+  if (scanline) so.edge_samples = 2;
+  so_left = so_right = so;
   so_left.keep_spans = true;  // the painter needs the left spans
   // The right spans: for the sampled rows, the LR check or the labels.
   so_right.keep_spans = scanline || o.lr_check || o.keep_labels;

@@ -39,6 +39,26 @@ CensusPattern NamedCensus(const std::string& name);
 // the segmenter's integer rule grey = (r + 2g + b + 2) >> 2.
 Image<std::uint16_t> ToGrey16(const ImageView& image);
 
+// Grey uint16 values of row y of an input image (the same rule) into out[0 .. width).
+void GreyRow(const ImageView& image, int y, std::uint16_t* out);
+
+// Grey rows of one view computed on demand into a ring of 2*radius+1 rows,
+// for census transforms that stream down the image (rows requested in
+// increasing order): memory O(width * radius) instead of a grey frame.
+class GreyRowRing {
+ public:
+  GreyRowRing(const ImageView& view, int radius);
+  // Pointers to the rows y-radius .. y+radius, clamped to the image.
+  void Window(int y, std::vector<const std::uint16_t*>* out);
+
+ private:
+  const std::uint16_t* Row(int y);
+  ImageView view_;
+  int radius_;
+  std::vector<std::vector<std::uint16_t>> rows_;
+  std::vector<int> tags_;
+};
+
 // Census descriptors of one row into out[0 .. width). rows[0 .. 2*ry] are
 // the grey rows y-ry .. y+ry (ry = pattern.radius_y(), already clamped to
 // the image at its top and bottom); columns replicate the edge pixels.
