@@ -100,6 +100,9 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
     } else {
       take(units[i]);
     }
+    // Row order: the right-view reads of one candidate then walk rows.
+    std::sort(samples.begin() + static_cast<std::ptrdiff_t>(first[i]), samples.end(),
+              [](const Sample& a, const Sample& b) { return a.y != b.y ? a.y < b.y : a.x < b.x; });
     first[i + 1] = samples.size();
   }
   const double outside = o.outside_cost * bits;
@@ -190,13 +193,22 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
   std::vector<double> own(n, 0);
   for (std::size_t i = 0; i < n; ++i) own[i] = pl[i].valid ? cost(i, pl[i]) : 1e30;
   std::vector<bool> changed(n, false);
+  // A unit's scan can only change its plane if its own plane or a
+  // neighbour's changed since its last scan (costs are deterministic), so
+  // later passes evaluate only those candidates: identical results, less work.
+  std::vector<std::int64_t> changed_at(n, -1), scanned_at(n, -2);
+  std::int64_t clock = 0;
   for (int pass = 0; pass < o.passes; ++pass) {
-    for (std::size_t step = 0; step < n; ++step) {
+    for (std::size_t step = 0; step < n; ++step, ++clock) {
       const std::size_t i = pass % 2 == 0 ? step : n - 1 - step;
+      const bool full = changed_at[i] > scanned_at[i];
+      const std::int64_t since = scanned_at[i];
+      scanned_at[i] = clock;
       // A reliable segment's own plane has the benefit of the doubt.
       double limit = own[i] * (reliable[i] && pl[i].valid ? o.keep_ratio : 1.0);
       int best_nb = -1;
       graph.ForEachNeighbour(static_cast<std::int32_t>(i), [&](std::int32_t nb, double) {
+        if (!full && changed_at[static_cast<std::size_t>(nb)] <= since) return;
         const Plane& q = pl[static_cast<std::size_t>(nb)];
         if (!q.valid) return;
         if (pl[i].valid && q.a == pl[i].a && q.b == pl[i].b && q.c == pl[i].c) return;
@@ -210,9 +222,11 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
         pl[i] = pl[static_cast<std::size_t>(best_nb)];
         own[i] = limit;
         changed[i] = true;
+        changed_at[i] = clock;
       }
-      // Local search around the (new) plane, coarse to fine.
-      if (o.refine_area >= 0 && units[i].area >= o.refine_area && pl[i].valid) {
+      // Local search around the (new) plane, coarse to fine; from an
+      // unchanged plane it would end where it ended last time.
+      if ((full || best_nb >= 0) && o.refine_area >= 0 && units[i].area >= o.refine_area && pl[i].valid) {
         const Segment& sg = units[i];
         // Like the neighbour candidates, a unit with a plane of its own moves
         // only for a clearly lower cost; the others for any real improvement.
@@ -245,6 +259,7 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
                 pl[i] = q;
                 own[i] = c;
                 changed[i] = true;
+                changed_at[i] = clock;
                 improved = true;
               }
             }
