@@ -6,6 +6,7 @@
 
 #include "segstereo/census.hpp"
 #include "segstereo/errors.hpp"
+#include "parallel.hpp"
 
 namespace segstereo {
 
@@ -51,7 +52,8 @@ struct Sample {
 
 void SelectPlanes(const ImageView& left, const ImageView& right, const std::vector<Segment>& segments,
                   const SegmentGroups* groups, const SegmentGraph& graph, const std::vector<bool>& reliable,
-                  const PlaneSelectorOptions& o, std::vector<Plane>* planes, PlaneSelectorStats* stats) {
+                  const PlaneSelectorOptions& o, std::vector<Plane>* planes, PlaneSelectorStats* stats,
+                  int threads) {
   o.Check();
   CheckInputImage(left, "left");
   CheckInputImage(right, "right");
@@ -69,7 +71,8 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
   }
   const CensusPattern pattern = NamedCensus(o.pattern);
   const int bits = static_cast<int>(pattern.pairs.size());
-  const std::vector<std::uint32_t> cl = CensusImage(left, pattern), cr = CensusImage(right, pattern);
+  std::vector<std::uint32_t> cl, cr;
+  detail::RunPair(threads >= 2, [&] { cl = CensusImage(left, pattern); }, [&] { cr = CensusImage(right, pattern); });
   const int w = left.width;
 
   // Samples per unit, evenly through its pixels (its members' spans in order):

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "segstereo/errors.hpp"
+#include "parallel.hpp"
 
 namespace segstereo {
 
@@ -217,24 +218,53 @@ double ColourDist(const float* a, const float* b, int channels) {
 
 }  // namespace
 
+namespace {
+void MatchRows(const std::vector<SampledRow>& left, const std::vector<SampledRow>& right, const ScanlineOptions& o,
+               std::size_t begin, std::size_t end, std::vector<std::vector<EdgeMatch>>* out_rows,
+               ScanlineStats* stats);
+}  // namespace
+
 std::vector<std::vector<EdgeMatch>> MatchScanlines(const std::vector<SampledRow>& left,
                                                    const std::vector<SampledRow>& right,
-                                                   const ScanlineOptions& o, ScanlineStats* stats) {
+                                                   const ScanlineOptions& o, ScanlineStats* stats, int threads) {
   o.Check();
   if (left.size() != right.size())
     throw InvalidArgument("MatchScanlines: " + std::to_string(left.size()) + " left rows but " +
                           std::to_string(right.size()) + " right rows");
+  if (threads < 1) throw InvalidArgument("MatchScanlines: threads must be >= 1");
+  std::vector<std::vector<EdgeMatch>> out(left.size());
+  std::vector<ScanlineStats> piece_stats(static_cast<std::size_t>(threads));
+  detail::ParallelFor(threads, left.size(), [&](std::size_t begin, std::size_t end, std::size_t piece) {
+    MatchRows(left, right, o, begin, end, &out, &piece_stats[piece]);
+  });
+  ScanlineStats st;
+  for (const ScanlineStats& p : piece_stats) {
+    st.rows += p.rows;
+    st.left_edges += p.left_edges;
+    st.right_edges += p.right_edges;
+    st.matched += p.matched;
+    st.cells += p.cells;
+  }
+  if (stats) *stats = st;
+  return out;
+}
+
+namespace {
+
+void MatchRows(const std::vector<SampledRow>& left, const std::vector<SampledRow>& right, const ScanlineOptions& o,
+               std::size_t begin, std::size_t end, std::vector<std::vector<EdgeMatch>>* out_rows,
+               ScanlineStats* stats) {
   const double inf = std::numeric_limits<double>::infinity();
   const int K = o.candidates, G = o.max_skip;
-  std::vector<std::vector<EdgeMatch>> out(left.size());
-  ScanlineStats st;
+  std::vector<std::vector<EdgeMatch>>& out = *out_rows;
+  ScanlineStats st;  // local: threads' stats are written once, at the end (no false sharing)
   std::vector<Edge> le, re;
   std::vector<int> jlo, jhi;
   std::vector<double> F;
   std::vector<std::int32_t> prev;  // predecessor state index, -1 = chain start
   std::vector<double> best_row;    // min over j of F(i, j)
   std::vector<int> best_row_j;
-  for (std::size_t r = 0; r < left.size(); ++r) {
+  for (std::size_t r = begin; r < end; ++r) {
     if (left[r].y != right[r].y)
       throw InvalidArgument("MatchScanlines: row " + std::to_string(r) + " is y = " + std::to_string(left[r].y) +
                             " on the left but y = " + std::to_string(right[r].y) + " on the right");
@@ -351,8 +381,9 @@ std::vector<std::vector<EdgeMatch>> MatchScanlines(const std::vector<SampledRow>
     std::reverse(row_out.begin(), row_out.end());
     st.matched += static_cast<std::int64_t>(row_out.size());
   }
-  if (stats) *stats = st;
-  return out;
+  *stats = st;
 }
+
+}  // namespace
 
 }  // namespace segstereo

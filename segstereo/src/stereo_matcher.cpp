@@ -8,6 +8,7 @@
 
 #include "segstereo/errors.hpp"
 #include "segstereo/segment_groups.hpp"
+#include "parallel.hpp"
 
 namespace segstereo {
 
@@ -144,27 +145,8 @@ struct Segmented {
 Segmented SegmentViews(const ImageView& left, const ImageView& right, const SegmenterOptions& so_left,
                        const SegmenterOptions& so_right, int threads) {
   Segmented s;
-  if (threads >= 2) {
-    std::exception_ptr err;
-    std::thread th([&] {
-      try {
-        s.right = SegmentImage(right, so_right);
-      } catch (...) {
-        err = std::current_exception();
-      }
-    });
-    try {
-      s.left = SegmentImage(left, so_left);
-    } catch (...) {
-      th.join();
-      throw;
-    }
-    th.join();
-    if (err) std::rethrow_exception(err);
-  } else {
-    s.left = SegmentImage(left, so_left);
-    s.right = SegmentImage(right, so_right);
-  }
+  detail::RunPair(threads >= 2, [&] { s.left = SegmentImage(left, so_left); },
+                  [&] { s.right = SegmentImage(right, so_right); });
   return s;
 }
 
@@ -253,24 +235,36 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   // 2. Groups: small segments join a neighbour (scanline path only; the
   //    descriptor path matches every segment on its own).
   const std::int64_t group_area = scanline && o.group_small ? so.min_segment_area : 0;
-  const SegmentGroups lg = GroupSmallSegments(ls, group_area);
   const double iscale = IntensityScale(left, so);
+  SegmentGroups lg;
+  std::vector<SampledRow> lrows, rrows;
+  {
+    // The two views' groups and sampled rows are independent: one thread each.
+    const int stride = std::max(1, (height + o.sampled_rows - 1) / o.sampled_rows);
+    const int first = (height - 1 - (height - 1) / stride * stride) / 2;  // centre the sampled rows
+    const int min_run = static_cast<int>(std::lround(o.min_run_fraction * width));
+    detail::RunPair(
+        o.threads >= 2,
+        [&] {
+          lg = GroupSmallSegments(ls, group_area);
+          if (!scanline) return;
+          lrows = ExtractSampledRows(ls, left, stride, first, iscale);
+          RelabelRuns(lg.group_of, &lrows);
+          AbsorbShortRuns(min_run, &lrows);
+        },
+        [&] {
+          if (!scanline) return;
+          rrows = ExtractSampledRows(rs, right, stride, first, iscale);
+          RelabelRuns(GroupSmallSegments(rs, group_area, /*describe=*/false).group_of, &rrows);
+          AbsorbShortRuns(min_run, &rrows);
+        });
+  }
   const std::size_t nu = lg.groups.size();
   UnitPlanes up{std::vector<Plane>(nu), std::vector<bool>(nu, false)};
   SegmentPlanes support;  // kScanline: edge points per unit
   std::vector<SegmentMatch> matches;
   MatchStats mstats;
-  std::vector<SampledRow> lrows, rrows;
   if (scanline) {
-    const int stride = std::max(1, (height + o.sampled_rows - 1) / o.sampled_rows);
-    const int first = (height - 1 - (height - 1) / stride * stride) / 2;  // centre the sampled rows
-    lrows = ExtractSampledRows(ls, left, stride, first, iscale);
-    rrows = ExtractSampledRows(rs, right, stride, first, iscale);
-    RelabelRuns(lg.group_of, &lrows);
-    RelabelRuns(GroupSmallSegments(rs, group_area, /*describe=*/false).group_of, &rrows);
-    const int min_run = static_cast<int>(std::lround(o.min_run_fraction * width));
-    AbsorbShortRuns(min_run, &lrows);
-    AbsorbShortRuns(min_run, &rrows);
     if (o.normalise_colours) MatchColourStatistics(lrows, &rrows);
   }
   const auto t2 = Clock::now();
@@ -281,7 +275,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     sco.min_disparity = o.min_disparity;
     sco.max_disparity = o.max_disparity;
     ScanlineStats sst;
-    const auto edge_matches = MatchScanlines(lrows, rrows, sco, &sst);
+    const auto edge_matches = MatchScanlines(lrows, rrows, sco, &sst, o.threads);
     support = FitSegmentPlanes(lrows, edge_matches, nu, o.segment_planes, o.plane);
     up.planes = support.planes;
     up.reliable = support.reliable;
@@ -323,7 +317,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     PlaneSelectorOptions pso = o.selection;
     pso.min_disparity = o.min_disparity;
     pso.max_disparity = std::isfinite(o.max_disparity) ? o.max_disparity : 1e30;
-    SelectPlanes(left, right, ls, &lg, graph, up.reliable, pso, &fill.planes);
+    SelectPlanes(left, right, ls, &lg, graph, up.reliable, pso, &fill.planes, nullptr, o.threads);
   }
   if (scanline && o.smoothing.passes > 0) SmoothPlanes(lg.groups, graph, support, o.smoothing, o.plane, &fill.planes);
   const auto t5 = Clock::now();

@@ -61,10 +61,11 @@ struct PlaneSelectorStats {
 // themselves (groups == nullptr; they need their spans), or the groups of
 // `groups` (graph, planes and reliable then index groups, and each group's
 // pixels are its members' spans). `reliable` marks units whose plane came
-// from their own match.
+// from their own match. threads >= 2 computes the two views' census in
+// parallel (the sweeps are sequential); results do not depend on it.
 void SelectPlanes(const ImageView& left, const ImageView& right, const std::vector<Segment>& segments,
                   const SegmentGroups* groups, const SegmentGraph& graph, const std::vector<bool>& reliable,
                   const PlaneSelectorOptions& options, std::vector<Plane>* planes,
-                  PlaneSelectorStats* stats = nullptr);
+                  PlaneSelectorStats* stats = nullptr, int threads = 1);
 
 }  // namespace segstereo

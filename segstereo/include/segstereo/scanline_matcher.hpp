@@ -97,6 +97,7 @@ struct ScanlineStats {
 
 // Matches the edges of each left sampled row with those of the right row at
 // the same y (rows must correspond one to one). Result per row, sorted by edge.
+// Rows are independent: `threads` split them, with identical results.
 //
 // Cost model (minimised exactly by the dynamic programme; the tests check it
 // against brute force): a matching is a sequence of edge pairs (i, j) with i
@@ -114,6 +115,7 @@ struct ScanlineStats {
 // gap_cost each; no match at all costs gap_cost per left edge.
 std::vector<std::vector<EdgeMatch>> MatchScanlines(const std::vector<SampledRow>& left,
                                                    const std::vector<SampledRow>& right,
-                                                   const ScanlineOptions& options, ScanlineStats* stats = nullptr);
+                                                   const ScanlineOptions& options, ScanlineStats* stats = nullptr,
+                                                   int threads = 1);
 
 }  // namespace segstereo
