@@ -38,6 +38,8 @@ py::dict StatsDict(const MatcherStats& s) {
   d["filled"] = s.filled;
   d["unfilled"] = s.unfilled;
   d["pairs_evaluated"] = s.pairs_evaluated;
+  d["sampled_rows"] = s.sampled_rows;
+  d["left_edges"] = s.left_edges;
   d["min_segment_area"] = s.min_segment_area;
   d["refined_pixels"] = s.refined_pixels;
   return d;

@@ -102,7 +102,7 @@ void RelabelRuns(const std::vector<std::int32_t>& group_of, std::vector<SampledR
 // (its group and colour win): texture specks stop being edges, and the number
 // of edges per row follows the scene at any resolution (min_len scales with
 // the width).
-void AbsorbShortRuns(int min_len, std::vector<SampledRow>* rows) {
+void AbsorbShortRuns(double min_len, std::vector<SampledRow>* rows) {
   if (min_len <= 1) return;
   auto dist = [](const RowRun& a, const RowRun& b) {
     double d = 0;
@@ -114,7 +114,7 @@ void AbsorbShortRuns(int min_len, std::vector<SampledRow>* rows) {
     std::size_t w = 0;
     for (std::size_t k = 0; k < runs.size(); ++k) {
       RowRun r = runs[k];
-      const bool short_run = r.x1 - r.x0 < min_len;
+      const bool short_run = r.x1 - r.x0 < min_len;  // pixels
       const bool has_prev = w > 0, has_next = k + 1 < runs.size();
       if (short_run && has_prev && (!has_next || dist(r, runs[w - 1]) <= dist(r, runs[k + 1]))) {
         runs[w - 1].x1 = r.x1;  // the previous run absorbs it
@@ -242,7 +242,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     // The two views' groups and sampled rows are independent: one thread each.
     const int stride = std::max(1, (height + o.sampled_rows - 1) / o.sampled_rows);
     const int first = (height - 1 - (height - 1) / stride * stride) / 2;  // centre the sampled rows
-    const int min_run = static_cast<int>(std::lround(o.min_run_fraction * width));
+    const double min_run = o.min_run_fraction * width;  // not rounded: the same fraction at every width
     detail::RunPair(
         o.threads >= 2,
         [&] {
@@ -280,6 +280,8 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     up.planes = support.planes;
     up.reliable = support.reliable;
     mstats.pairs_evaluated = sst.cells;
+    result.stats.sampled_rows = sst.rows;
+    result.stats.left_edges = sst.left_edges;
     for (std::size_t g = 0; g < nu; ++g) {
       if (support.points[g] > 0) ++mstats.matched;
       if (!lg.groups[g].small) ++mstats.matchable;

@@ -64,7 +64,7 @@ struct MatcherOptions {
   // width join their most similar neighbour run before the edge matching
   // (texture specks are not edges; the edge count per row then does not grow
   // with the resolution). [0, 0.1].
-  double min_run_fraction = 0.002;
+  double min_run_fraction = 0.003;
   SegmentMatcherOptions matching;  // kDescriptor: hypotheses, filters, cost weights
   PlaneFitOptions plane;
   SegmentGraphOptions graph;
@@ -131,7 +131,9 @@ struct MatcherStats {
   std::int64_t reliable = 0;        // groups that are plane sources
   std::int64_t filled = 0;          // groups whose plane came over the graph
   std::int64_t unfilled = 0;        // groups without a plane (+inf)
-  std::int64_t pairs_evaluated = 0;
+  std::int64_t pairs_evaluated = 0;  // kScanline: DP cells (edge pairs); kDescriptor: segment pairs
+  std::int64_t sampled_rows = 0;     // kScanline: rows matched
+  std::int64_t left_edges = 0;       // kScanline: edges on the left sampled rows
   std::int64_t min_segment_area = 0;  // the area threshold used
   std::int64_t refined_pixels = 0;    // pixels the refiner moved off their plane
 };
