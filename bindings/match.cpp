@@ -40,6 +40,7 @@ py::dict StatsDict(const MatcherStats& s) {
   d["pairs_evaluated"] = s.pairs_evaluated;
   d["sampled_rows"] = s.sampled_rows;
   d["left_edges"] = s.left_edges;
+  d["selection_evaluations"] = s.selection_evaluations;
   d["min_segment_area"] = s.min_segment_area;
   d["refined_pixels"] = s.refined_pixels;
   return d;

@@ -319,7 +319,9 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     PlaneSelectorOptions pso = o.selection;
     pso.min_disparity = o.min_disparity;
     pso.max_disparity = std::isfinite(o.max_disparity) ? o.max_disparity : 1e30;
-    SelectPlanes(left, right, ls, &lg, graph, up.reliable, pso, &fill.planes, nullptr, o.threads);
+    PlaneSelectorStats pss;
+    SelectPlanes(left, right, ls, &lg, graph, up.reliable, pso, &fill.planes, &pss, o.threads);
+    result.stats.selection_evaluations = pss.evaluations;
   }
   if (scanline && o.smoothing.passes > 0) SmoothPlanes(lg.groups, graph, support, o.smoothing, o.plane, &fill.planes);
   const auto t5 = Clock::now();

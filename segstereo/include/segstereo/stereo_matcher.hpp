@@ -134,6 +134,7 @@ struct MatcherStats {
   std::int64_t pairs_evaluated = 0;  // kScanline: DP cells (edge pairs); kDescriptor: segment pairs
   std::int64_t sampled_rows = 0;     // kScanline: rows matched
   std::int64_t left_edges = 0;       // kScanline: edges on the left sampled rows
+  std::int64_t selection_evaluations = 0;  // (unit, plane) census costs of the plane selection
   std::int64_t min_segment_area = 0;  // the area threshold used
   std::int64_t refined_pixels = 0;    // pixels the refiner moved off their plane
 };
