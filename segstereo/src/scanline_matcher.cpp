@@ -92,50 +92,58 @@ void MeasureRow(const ImageView& view, const T* row, int width, int channels, do
 
 }  // namespace
 
-std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments, const ImageView& image,
-                                           int stride, int first_row, double intensity_scale, bool merge_small) {
-  CheckInputImage(image, "image");
+std::vector<SampledRow> MakeSampledRows(int height, int stride, int first_row) {
   if (stride < 1 || first_row < 0)
-    throw InvalidArgument("ExtractSampledRows: stride must be >= 1 and first_row >= 0");
-  if (!(intensity_scale > 0)) throw InvalidArgument("ExtractSampledRows: intensity_scale must be > 0");
+    throw InvalidArgument("sampled rows: stride must be >= 1 and first_row >= 0, got " + std::to_string(stride) +
+                          " and " + std::to_string(first_row));
   std::vector<SampledRow> rows;
-  for (int y = first_row; y < image.height; y += stride) rows.push_back({y, {}});
-  for (const Segment& s : segments) {
-    if (s.area > 0 && s.spans.empty())
-      throw InvalidArgument("ExtractSampledRows: segment " + std::to_string(s.id) +
-                            " has no spans (segment with keep_spans)");
-    // Only the sampled rows inside [y0, y1]: spans are sorted by (y, x0), so
-    // each sampled row's spans are found by binary search; most segments
-    // cross no sampled row at all.
-    const int r0 = std::max(first_row, first_row + (s.y0 - first_row + stride - 1) / stride * stride);
-    for (int y = r0; y <= s.y1; y += stride) {
-      auto it = std::lower_bound(s.spans.begin(), s.spans.end(), y,
-                                 [](const Span& sp, int row) { return sp.y < row; });
-      for (; it != s.spans.end() && it->y == y; ++it) {
-        const Span& sp = *it;
-        if (sp.y >= image.height || sp.x0 < 0 || sp.x1 > image.width || sp.x0 >= sp.x1)
-          throw InvalidArgument("ExtractSampledRows: span outside the image in segment " + std::to_string(s.id));
-        RowRun r;
-        r.x0 = sp.x0;
-        r.x1 = sp.x1;
-        r.left = static_cast<float>(sp.x0) - 0.5f;
-        r.right = static_cast<float>(sp.x1) - 0.5f;
-        r.segment = merge_small && s.small ? -1 : s.id;
-        rows[static_cast<std::size_t>((sp.y - first_row) / stride)].runs.push_back(r);
-      }
+  for (int y = first_row; y < height; y += stride) rows.push_back({y, {}});
+  return rows;
+}
+
+void CollectSampledRuns(const Segment& s, int stride, int first_row, bool merge_small, std::vector<SampledRow>* rows) {
+  if (s.area > 0 && s.spans.empty())
+    throw InvalidArgument("sampled rows: segment " + std::to_string(s.id) + " has no spans (segment with keep_spans)");
+  // Only the sampled rows inside [y0, y1]: spans are sorted by (y, x0), so
+  // each sampled row's spans are found by binary search; most segments
+  // cross no sampled row at all.
+  const int r0 = std::max(first_row, first_row + (s.y0 - first_row + stride - 1) / stride * stride);
+  for (int y = r0; y <= s.y1; y += stride) {
+    const std::size_t index = static_cast<std::size_t>((y - first_row) / stride);
+    if (index >= rows->size())
+      throw InvalidArgument("sampled rows: segment " + std::to_string(s.id) + " reaches row " + std::to_string(y) +
+                            ", below the image");
+    auto it = std::lower_bound(s.spans.begin(), s.spans.end(), y,
+                               [](const Span& sp, int row) { return sp.y < row; });
+    for (; it != s.spans.end() && it->y == y; ++it) {
+      RowRun r;
+      r.x0 = it->x0;
+      r.x1 = it->x1;
+      r.left = static_cast<float>(it->x0) - 0.5f;
+      r.right = static_cast<float>(it->x1) - 0.5f;
+      r.segment = merge_small && s.small ? -1 : s.id;
+      (*rows)[index].runs.push_back(r);
     }
   }
-  for (SampledRow& sr : rows) {
+}
+
+void FinishSampledRows(const ImageView& image, double intensity_scale, bool merge_small,
+                       std::vector<SampledRow>* rows) {
+  CheckInputImage(image, "image");
+  if (!(intensity_scale > 0)) throw InvalidArgument("sampled rows: intensity_scale must be > 0");
+  for (SampledRow& sr : *rows) {
+    if (sr.y < 0 || sr.y >= image.height)
+      throw InvalidArgument("sampled rows: row " + std::to_string(sr.y) + " is outside the image");
     std::sort(sr.runs.begin(), sr.runs.end(), [](const RowRun& a, const RowRun& b) { return a.x0 < b.x0; });
     int expect = 0;
     for (const RowRun& r : sr.runs) {
-      if (r.x0 != expect)
-        throw InvalidArgument("ExtractSampledRows: the spans of row " + std::to_string(sr.y) +
+      if (r.x0 != expect || r.x1 <= r.x0)
+        throw InvalidArgument("sampled rows: the spans of row " + std::to_string(sr.y) +
                               " do not tile the row (gap or overlap at x = " + std::to_string(r.x0) + ")");
       expect = r.x1;
     }
     if (expect != image.width)
-      throw InvalidArgument("ExtractSampledRows: the spans of row " + std::to_string(sr.y) + " end at x = " +
+      throw InvalidArgument("sampled rows: the spans of row " + std::to_string(sr.y) + " end at x = " +
                             std::to_string(expect) + ", not at the image width");
     if (merge_small) {
       std::size_t w = 0;
@@ -154,6 +162,14 @@ std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments,
     else
       MeasureRow(image, image.row<std::uint16_t>(sr.y), image.width, image.channels, intensity_scale, &sr);
   }
+}
+
+std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments, const ImageView& image,
+                                           int stride, int first_row, double intensity_scale, bool merge_small) {
+  CheckInputImage(image, "image");
+  std::vector<SampledRow> rows = MakeSampledRows(image.height, stride, first_row);
+  for (const Segment& s : segments) CollectSampledRuns(s, stride, first_row, merge_small, &rows);
+  FinishSampledRows(image, intensity_scale, merge_small, &rows);
   return rows;
 }
 

@@ -21,19 +21,11 @@ std::int32_t Find(std::vector<std::int32_t>& parent, std::int32_t x) {
   return x;
 }
 
-}  // namespace
-
-SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int64_t min_area, bool describe) {
-  if (min_area < 0) throw InvalidArgument("GroupSmallSegments: min_area must be >= 0");
+// The grouping passes on what they need of the segments; returns each
+// segment's union-find root. `edges` (adjacent pairs) is consumed.
+std::vector<std::int32_t> GroupRoots(const std::vector<SegmentSummary>& segments,
+                                     std::vector<std::pair<std::int32_t, std::int32_t>> edges, std::int64_t min_area) {
   const std::size_t n = segments.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (segments[i].id != static_cast<std::int32_t>(i))
-      throw InvalidArgument("GroupSmallSegments: segments must be indexed by id");
-    for (std::int32_t nb : segments[i].earlier_neighbours)
-      if (nb < 0 || nb >= static_cast<std::int32_t>(i))
-        throw InvalidArgument("GroupSmallSegments: segment " + std::to_string(i) + " lists neighbour " +
-                              std::to_string(nb) + ", which did not close before it");
-  }
   // Passes: every group still below min_area links to its host, the
   // neighbouring group closest in mean colour (ties: larger area, then lower
   // id). A group links out at most once per pass and large groups never do,
@@ -67,9 +59,6 @@ SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int6
   // Adjacency between current groups (duplicates are harmless: they repeat
   // an offer); after every pass edges are renamed to their groups and those
   // inside a group dropped, so later passes only see what is left.
-  std::vector<std::pair<std::int32_t, std::int32_t>> edges;
-  for (const Segment& s : segments)
-    for (std::int32_t nb : s.earlier_neighbours) edges.emplace_back(nb, s.id);
   std::vector<std::int32_t> host(n, -1);
   std::vector<double> best(n, 0.0);
   std::vector<std::int32_t> merged;
@@ -113,6 +102,57 @@ SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int6
     }
     edges.resize(w);
   }
+  for (std::size_t i = 0; i < n; ++i) parent[i] = Find(parent, static_cast<std::int32_t>(i));
+  return parent;
+}
+
+}  // namespace
+
+std::vector<std::int32_t> GroupMembership(const std::vector<SegmentSummary>& segments,
+                                          std::vector<std::pair<std::int32_t, std::int32_t>> adjacency,
+                                          std::int64_t min_area) {
+  if (min_area < 0) throw InvalidArgument("GroupMembership: min_area must be >= 0");
+  const auto n = static_cast<std::int32_t>(segments.size());
+  for (const auto& [a, b] : adjacency)
+    if (a < 0 || b < 0 || a >= n || b >= n)
+      throw InvalidArgument("GroupMembership: adjacency (" + std::to_string(a) + ", " + std::to_string(b) +
+                            ") names a segment outside 0.." + std::to_string(n - 1));
+  const std::vector<std::int32_t> root = GroupRoots(segments, std::move(adjacency), min_area);
+  std::vector<std::int32_t> group(segments.size()), index(segments.size(), -1);
+  std::int32_t count = 0;
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const std::size_t r = static_cast<std::size_t>(root[i]);
+    if (index[r] < 0) index[r] = count++;
+    group[i] = index[r];
+  }
+  return group;
+}
+
+SegmentSummary Summarise(const Segment& s) {
+  SegmentSummary out;
+  out.area = s.area;
+  out.sum = s.sum;
+  out.channels = s.channels;
+  return out;
+}
+
+SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int64_t min_area, bool describe) {
+  if (min_area < 0) throw InvalidArgument("GroupSmallSegments: min_area must be >= 0");
+  const std::size_t n = segments.size();
+  std::vector<SegmentSummary> summaries(n);
+  std::vector<std::pair<std::int32_t, std::int32_t>> edges;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (segments[i].id != static_cast<std::int32_t>(i))
+      throw InvalidArgument("GroupSmallSegments: segments must be indexed by id");
+    for (std::int32_t nb : segments[i].earlier_neighbours) {
+      if (nb < 0 || nb >= static_cast<std::int32_t>(i))
+        throw InvalidArgument("GroupSmallSegments: segment " + std::to_string(i) + " lists neighbour " +
+                              std::to_string(nb) + ", which did not close before it");
+      edges.emplace_back(nb, segments[i].id);
+    }
+    summaries[i] = Summarise(segments[i]);
+  }
+  std::vector<std::int32_t> parent = GroupRoots(summaries, std::move(edges), min_area);
   SegmentGroups g;
   g.group_of.assign(n, -1);
   std::vector<std::int32_t> root_group(n, -1);

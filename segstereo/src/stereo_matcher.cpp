@@ -138,18 +138,6 @@ void AbsorbShortRuns(double min_len, std::vector<SampledRow>* rows) {
   }
 }
 
-struct Segmented {
-  Segmentation left, right;
-};
-
-Segmented SegmentViews(const ImageView& left, const ImageView& right, const SegmenterOptions& so_left,
-                       const SegmenterOptions& so_right, int threads) {
-  Segmented s;
-  detail::RunPair(threads >= 2, [&] { s.left = SegmentImage(left, so_left); },
-                  [&] { s.right = SegmentImage(right, so_right); });
-  return s;
-}
-
 // Planes per unit and whether they are reliable: the output of the
 // correspondence stage, whichever strategy produced it.
 struct UnitPlanes {
@@ -225,40 +213,71 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   if (scanline) so.edge_samples = 2;
   so_left = so_right = so;
   so_left.keep_spans = true;  // the painter needs the left spans
-  // The right spans: for the sampled rows, the LR check or the labels.
-  so_right.keep_spans = scanline || o.lr_check || o.keep_labels;
-  Segmented seg = SegmentViews(left, right, so_left, so_right, o.threads);
-  const std::vector<Segment>& ls = seg.left.segments;
-  const std::vector<Segment>& rs = seg.right.segments;
-  const auto t1 = Clock::now();
+  so_right.keep_spans = true;  // sampled rows (streamed), or the descriptor path's right labels
+  // The scanline path needs of the right view only its groups and its runs on
+  // the sampled rows: it consumes the segments as they close and keeps no
+  // Segment (memory), unless its labels are asked for.
+  const bool stream_right = scanline && !o.keep_labels;
 
-  // 2. Groups: small segments join a neighbour (scanline path only; the
-  //    descriptor path matches every segment on its own).
+  // 1-2. Segment both views and group small segments, one view per thread.
   const std::int64_t group_area = scanline && o.group_small ? so.min_segment_area : 0;
   const double iscale = IntensityScale(left, so);
+  const int stride = std::max(1, (height + o.sampled_rows - 1) / o.sampled_rows);
+  const int first = (height - 1 - (height - 1) / stride * stride) / 2;  // centre the sampled rows
+  const double min_run = o.min_run_fraction * width;  // not rounded: the same fraction at every width
+  Segmentation seg_left, seg_right;
   SegmentGroups lg;
   std::vector<SampledRow> lrows, rrows;
-  {
-    // The two views' groups and sampled rows are independent: one thread each.
-    const int stride = std::max(1, (height + o.sampled_rows - 1) / o.sampled_rows);
-    const int first = (height - 1 - (height - 1) / stride * stride) / 2;  // centre the sampled rows
-    const double min_run = o.min_run_fraction * width;  // not rounded: the same fraction at every width
-    detail::RunPair(
-        o.threads >= 2,
-        [&] {
-          lg = GroupSmallSegments(ls, group_area);
-          if (!scanline) return;
-          lrows = ExtractSampledRows(ls, left, stride, first, iscale);
+  std::int64_t right_segments = 0;
+  double seg_ms[2] = {0, 0};  // per view
+  detail::RunPair(
+      o.threads >= 2,
+      [&] {
+        const auto a0 = Clock::now();
+        seg_left = SegmentImage(left, so_left);
+        const auto a1 = Clock::now();
+        lg = GroupSmallSegments(seg_left.segments, group_area);
+        if (scanline) {
+          lrows = ExtractSampledRows(seg_left.segments, left, stride, first, iscale);
           RelabelRuns(lg.group_of, &lrows);
           AbsorbShortRuns(min_run, &lrows);
-        },
-        [&] {
-          if (!scanline) return;
-          rrows = ExtractSampledRows(rs, right, stride, first, iscale);
-          RelabelRuns(GroupSmallSegments(rs, group_area, /*describe=*/false).group_of, &rrows);
+        }
+        seg_ms[0] = Ms(a0, a1);
+      },
+      [&] {
+        const auto b0 = Clock::now();
+        if (stream_right) {
+          std::vector<SegmentSummary> summaries;
+          std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
+          rrows = MakeSampledRows(height, stride, first);
+          LineSegmenter segmenter(right.width, right.channels, right.type, so_right, right.height);
+          segmenter.SetCallback([&](Segment&& s) {
+            summaries.push_back(Summarise(s));
+            for (std::int32_t nb : s.earlier_neighbours) adjacency.emplace_back(nb, s.id);
+            CollectSampledRuns(s, stride, first, false, &rrows);
+          });
+          segmenter.PushRows(right);
+          segmenter.Finish();
+          right_segments = static_cast<std::int64_t>(summaries.size());
+          const auto b1 = Clock::now();
+          FinishSampledRows(right, iscale, false, &rrows);
+          RelabelRuns(GroupMembership(summaries, std::move(adjacency), group_area), &rrows);
           AbsorbShortRuns(min_run, &rrows);
-        });
-  }
+          seg_ms[1] = Ms(b0, b1);
+          return;
+        }
+        seg_right = SegmentImage(right, so_right);
+        right_segments = static_cast<std::int64_t>(seg_right.segments.size());
+        const auto b1 = Clock::now();
+        if (scanline) {
+          rrows = ExtractSampledRows(seg_right.segments, right, stride, first, iscale);
+          RelabelRuns(GroupSmallSegments(seg_right.segments, group_area, /*describe=*/false).group_of, &rrows);
+          AbsorbShortRuns(min_run, &rrows);
+        }
+        seg_ms[1] = Ms(b0, b1);
+      });
+  const std::vector<Segment>& ls = seg_left.segments;
+  const std::vector<Segment>& rs = seg_right.segments;  // empty when streamed
   const std::size_t nu = lg.groups.size();
   UnitPlanes up{std::vector<Plane>(nu), std::vector<bool>(nu, false)};
   SegmentPlanes support;  // kScanline: edge points per unit
@@ -378,7 +397,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
 
   MatcherStats& st = result.stats;
   st.left_segments = static_cast<std::int64_t>(ls.size());
-  st.right_segments = static_cast<std::int64_t>(rs.size());
+  st.right_segments = right_segments;
   st.left_groups = static_cast<std::int64_t>(nu);
   st.matchable = mstats.matchable;
   st.matched = mstats.matched;
@@ -400,8 +419,9 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   result.planes = std::move(seg_planes);
   result.matches = std::move(matches);
   MatchTimings& tm = result.timings;
-  tm.segmentation = Ms(t0, t1);
-  tm.grouping = Ms(t1, t2);
+  // With two threads the views run side by side: the longer view's time.
+  tm.segmentation = o.threads >= 2 ? std::max(seg_ms[0], seg_ms[1]) : seg_ms[0] + seg_ms[1];
+  tm.grouping = Ms(t0, t2) - tm.segmentation;
   tm.matching = Ms(t2, t3);
   tm.graph = Ms(t3, t4);
   tm.selection = Ms(t4, t5);

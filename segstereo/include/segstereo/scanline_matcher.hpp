@@ -54,6 +54,16 @@ std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments,
 // nothing. Works in segment space (the rows' runs), not on pixels.
 void MatchColourStatistics(const std::vector<SampledRow>& left, std::vector<SampledRow>* right);
 
+// The same in three steps, for segments that stream past (the right view is
+// never stored): empty rows y = first_row, first_row + stride, ... < height;
+// the runs of one segment on them; then sorting, the tiling check, optional
+// small-run merging and the measurements.
+std::vector<SampledRow> MakeSampledRows(int height, int stride, int first_row);
+void CollectSampledRuns(const Segment& segment, int stride, int first_row, bool merge_small,
+                        std::vector<SampledRow>* rows);
+void FinishSampledRows(const ImageView& image, double intensity_scale, bool merge_small,
+                       std::vector<SampledRow>* rows);
+
 struct ScanlineOptions {
   // Right edges considered per left edge: the nearest ones at disparity >=
   // min_disparity - slack, walking to larger disparities. The disparity

@@ -5,7 +5,9 @@
 // matchable segments rather than the pixel count.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "segstereo/segment.hpp"
@@ -22,6 +24,22 @@ struct SegmentGroups {
   std::vector<std::int32_t> member_begin;
   std::vector<std::int32_t> members;
 };
+
+// What the grouping needs of a segment (a view that is only streamed past
+// keeps just this).
+struct SegmentSummary {
+  std::int64_t area = 0;
+  std::array<std::int64_t, kMaxChannels> sum{};  // per-channel sums, as Segment::sum
+  std::int32_t channels = 1;
+};
+SegmentSummary Summarise(const Segment& segment);
+
+// The groups (group id per segment, ids following the smallest member) of
+// segments given by summaries and their adjacent pairs (any order, duplicates
+// allowed); the same rule as GroupSmallSegments.
+std::vector<std::int32_t> GroupMembership(const std::vector<SegmentSummary>& segments,
+                                          std::vector<std::pair<std::int32_t, std::int32_t>> adjacency,
+                                          std::int64_t min_area);
 
 // min_area: segments with area < min_area join a neighbour; 0 keeps every
 // segment in a group of its own. Group ids follow the smallest member id.
