@@ -162,6 +162,18 @@ void CensusRow32(const std::uint16_t* const* rows, int width, const CensusPatter
   CensusRowT(rows, width, pattern, out, scratch);
 }
 
+std::uint64_t CensusPixel(const std::uint16_t* const* rows, int width, int x, const CensusPattern& pattern) {
+  const int ry = pattern.radius_y();
+  std::uint64_t v = 0;
+  for (std::size_t k = 0; k < pattern.pairs.size(); ++k) {
+    const CensusPair& p = pattern.pairs[k];
+    const std::uint16_t a = rows[p.dy1 + ry][std::clamp(x + p.dx1, 0, width - 1)];
+    const std::uint16_t b = rows[p.dy2 + ry][std::clamp(x + p.dx2, 0, width - 1)];
+    if (a < b) v |= std::uint64_t{1} << k;
+  }
+  return v;
+}
+
 std::uint64_t CensusPixelReference(const Image<std::uint16_t>& grey, int x, int y, const CensusPattern& pattern) {
   auto at = [&](int xx, int yy) {
     return grey.at(std::clamp(xx, 0, grey.width() - 1), std::clamp(yy, 0, grey.height() - 1));

@@ -46,6 +46,7 @@ std::vector<std::uint32_t> CensusImage(const ImageView& view, const CensusPatter
 
 struct Sample {
   std::int32_t x, y;
+  std::uint32_t census;  // the left view's census at (x, y)
 };
 
 }  // namespace
@@ -71,8 +72,10 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
   }
   const CensusPattern pattern = NamedCensus(o.pattern);
   const int bits = static_cast<int>(pattern.pairs.size());
-  std::vector<std::uint32_t> cl, cr;
-  detail::RunPair(threads >= 2, [&] { cl = CensusImage(left, pattern); }, [&] { cr = CensusImage(right, pattern); });
+  // The right view's census everywhere (candidates read it at any x - d);
+  // the left view's only at the samples, computed below while the right
+  // image's census runs on the other thread.
+  std::vector<std::uint32_t> cr;
   const int w = left.width;
 
   // Samples per unit, evenly through its pixels (its members' spans in order):
@@ -90,7 +93,7 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
       for (const Span& sp : s.spans) {
         const std::int64_t len = sp.x1 - sp.x0;
         while (k < m && next < seen + len) {
-          samples.push_back({static_cast<std::int32_t>(sp.x0 + (next - seen)), sp.y});
+          samples.push_back({static_cast<std::int32_t>(sp.x0 + (next - seen)), sp.y, 0u});
           ++k;
           next = ((2 * k + 1) * area) / (2 * m);
         }
@@ -108,6 +111,29 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
               [](const Sample& a, const Sample& b) { return a.y != b.y ? a.y < b.y : a.x < b.x; });
     first[i + 1] = samples.size();
   }
+  detail::RunPair(
+      threads >= 2,
+      [&] {
+        // Samples by row (counting sort), then one pass down the left view.
+        std::vector<std::size_t> row_begin(static_cast<std::size_t>(left.height) + 1, 0);
+        for (const Sample& s : samples) ++row_begin[static_cast<std::size_t>(s.y) + 1];
+        for (std::size_t y = 0; y < static_cast<std::size_t>(left.height); ++y) row_begin[y + 1] += row_begin[y];
+        std::vector<std::size_t> order(samples.size());
+        std::vector<std::size_t> fill(row_begin.begin(), row_begin.end() - 1);
+        for (std::size_t k = 0; k < samples.size(); ++k) order[fill[static_cast<std::size_t>(samples[k].y)]++] = k;
+        GreyRowRing grey(left, pattern.radius_y());
+        std::vector<const std::uint16_t*> rows;
+        for (int y = 0; y < left.height; ++y) {
+          const std::size_t b = row_begin[static_cast<std::size_t>(y)], e = row_begin[static_cast<std::size_t>(y) + 1];
+          if (b == e) continue;
+          grey.Window(y, &rows);
+          for (std::size_t k = b; k < e; ++k) {
+            Sample& s = samples[order[k]];
+            s.census = static_cast<std::uint32_t>(CensusPixel(rows.data(), left.width, s.x, pattern));
+          }
+        }
+      },
+      [&] { cr = CensusImage(right, pattern); });
   const double outside = o.outside_cost * bits;
   // Cost of unit i under plane p: mean census Hamming distance over its
   // samples (robust to lighting), interpolated linearly between the two
@@ -128,7 +154,7 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
         continue;
       }
       const std::size_t row = static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
-      const std::uint32_t a = cl[row + static_cast<std::size_t>(s.x)];
+      const std::uint32_t a = s.census;
       c += (1.0 - f) * __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(x0)]) +
            f * __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(x1)]);
     }
@@ -154,7 +180,7 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
       const int b = static_cast<int>(std::floor(std::clamp(p(s.x, s.y), o.min_disparity, o.max_disparity)));
       local_base[k] = b;
       const std::size_t row = static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
-      const std::uint32_t a = cl[row + static_cast<std::size_t>(s.x)];
+      const std::uint32_t a = s.census;
       for (int j = 0; j < kSpan; ++j) {
         const long xr = s.x - static_cast<long>(b - kLocal + j);
         local_h[k * kSpan + static_cast<std::size_t>(j)] =
@@ -178,7 +204,7 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
       } else {  // beyond the cached window: read the images
         const long x0 = s.x - static_cast<long>(fl), x1 = x0 - 1;
         const std::size_t row = static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
-        const std::uint32_t a = cl[row + static_cast<std::size_t>(s.x)];
+        const std::uint32_t a = s.census;
         h0 = x0 < 0 || x0 >= w ? -1 : __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(x0)]);
         h1 = x1 < 0 || x1 >= w ? -1 : __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(x1)]);
       }

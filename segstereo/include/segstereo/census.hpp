@@ -71,6 +71,10 @@ void CensusRow(const std::uint16_t* const* rows, int width, const CensusPattern&
 void CensusRow32(const std::uint16_t* const* rows, int width, const CensusPattern& pattern, std::uint32_t* out,
                  std::vector<std::uint16_t>* scratch);
 
+// One pixel's descriptor from the window rows (as CensusRow: rows[0 .. 2*ry]
+// are y-ry .. y+ry), columns clamped to [0, width).
+std::uint64_t CensusPixel(const std::uint16_t* const* rows, int width, int x, const CensusPattern& pattern);
+
 // Oracle: one pixel's descriptor, straight from the definition.
 std::uint64_t CensusPixelReference(const Image<std::uint16_t>& grey, int x, int y, const CensusPattern& pattern);
 
