@@ -139,7 +139,7 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
   // samples (robust to lighting), interpolated linearly between the two
   // integer disparities around each sample's (which favours integers: fine
   // to choose between planes, not to place them to a fraction of a pixel).
-  auto cost = [&](std::size_t i, const Plane& p) {
+  auto cost = [&](std::size_t i, const Plane& p, std::int64_t* evaluations) {
     double c = 0;
     for (std::size_t k = first[i]; k < first[i + 1]; ++k) {
       const Sample& s = samples[k];
@@ -158,7 +158,7 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
       c += (1.0 - f) * __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(x0)]) +
            f * __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(x1)]);
     }
-    ++st.evaluations;
+    ++*evaluations;
     return c / static_cast<double>(std::max<std::size_t>(1, first[i + 1] - first[i]));
   };
 
@@ -169,26 +169,29 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
   // results are identical, with a fraction of the memory traffic.
   constexpr int kLocal = 4;
   constexpr int kSpan = 2 * kLocal + 2;
-  std::vector<int> local_base;
-  std::vector<int> local_h;  // -1: outside the right view
-  auto load_local = [&](std::size_t i, const Plane& p) {
+  struct Scratch {
+    std::vector<int> base;
+    std::vector<int> h;  // -1: outside the right view
+    std::int64_t evaluations = 0;
+  };
+  auto load_local = [&](std::size_t i, const Plane& p, Scratch* sc) {
     const std::size_t m = first[i + 1] - first[i];
-    local_base.resize(m);
-    local_h.resize(m * kSpan);
+    sc->base.resize(m);
+    sc->h.resize(m * kSpan);
     for (std::size_t k = 0; k < m; ++k) {
       const Sample& s = samples[first[i] + k];
       const int b = static_cast<int>(std::floor(std::clamp(p(s.x, s.y), o.min_disparity, o.max_disparity)));
-      local_base[k] = b;
+      sc->base[k] = b;
       const std::size_t row = static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
       const std::uint32_t a = s.census;
       for (int j = 0; j < kSpan; ++j) {
         const long xr = s.x - static_cast<long>(b - kLocal + j);
-        local_h[k * kSpan + static_cast<std::size_t>(j)] =
+        sc->h[k * kSpan + static_cast<std::size_t>(j)] =
             xr < 0 || xr >= w ? -1 : __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(xr)]);
       }
     }
   };
-  auto local_cost = [&](std::size_t i, const Plane& p) {
+  auto local_cost = [&](std::size_t i, const Plane& p, Scratch* sc) {
     double c = 0;
     const std::size_t m = first[i + 1] - first[i];
     for (std::size_t k = 0; k < m; ++k) {
@@ -196,11 +199,11 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
       const double d = std::clamp(p(s.x, s.y), o.min_disparity, o.max_disparity);
       const double fl = std::floor(d);
       const double f = d - fl;
-      const long j = static_cast<long>(fl) - local_base[k] + kLocal;
+      const long j = static_cast<long>(fl) - sc->base[k] + kLocal;
       long h0, h1;
       if (j >= 0 && j + 1 < kSpan) {
-        h0 = local_h[k * kSpan + static_cast<std::size_t>(j)];
-        h1 = local_h[k * kSpan + static_cast<std::size_t>(j) + 1];
+        h0 = sc->h[k * kSpan + static_cast<std::size_t>(j)];
+        h1 = sc->h[k * kSpan + static_cast<std::size_t>(j) + 1];
       } else {  // beyond the cached window: read the images
         const long x0 = s.x - static_cast<long>(fl), x1 = x0 - 1;
         const std::size_t row = static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
@@ -214,89 +217,125 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
       }
       c += (1.0 - f) * static_cast<double>(h0) + f * static_cast<double>(h1);
     }
-    ++st.evaluations;
+    ++sc->evaluations;
     return c / static_cast<double>(std::max<std::size_t>(1, m));
   };
 
   std::vector<Plane>& pl = *planes;
   std::vector<double> own(n, 0);
-  for (std::size_t i = 0; i < n; ++i) own[i] = pl[i].valid ? cost(i, pl[i]) : 1e30;
-  std::vector<bool> changed(n, false);
+  {
+    std::int64_t e = 0;
+    for (std::size_t i = 0; i < n; ++i) own[i] = pl[i].valid ? cost(i, pl[i], &e) : 1e30;
+    st.evaluations += e;
+  }
+  std::vector<char> changed(n, 0);
+
   // A unit's scan can only change its plane if its own plane or a
   // neighbour's changed since its last scan (costs are deterministic), so
   // later passes evaluate only those candidates: identical results, less work.
   std::vector<std::int64_t> changed_at(n, -1), scanned_at(n, -2);
-  std::int64_t clock = 0;
-  for (int pass = 0; pass < o.passes; ++pass) {
-    for (std::size_t step = 0; step < n; ++step, ++clock) {
-      const std::size_t i = pass % 2 == 0 ? step : n - 1 - step;
-      const bool full = changed_at[i] > scanned_at[i];
-      const std::int64_t since = scanned_at[i];
-      scanned_at[i] = clock;
-      // A reliable segment's own plane has the benefit of the doubt.
-      double limit = own[i] * (reliable[i] && pl[i].valid ? o.keep_ratio : 1.0);
-      int best_nb = -1;
-      graph.ForEachNeighbour(static_cast<std::int32_t>(i), [&](std::int32_t nb, double) {
-        if (!full && changed_at[static_cast<std::size_t>(nb)] <= since) return;
-        const Plane& q = pl[static_cast<std::size_t>(nb)];
-        if (!q.valid) return;
-        if (pl[i].valid && q.a == pl[i].a && q.b == pl[i].b && q.c == pl[i].c) return;
-        const double c = cost(i, q);
-        if (c < limit) {
-          limit = c;
-          best_nb = nb;
-        }
-      });
-      if (best_nb >= 0) {
-        pl[i] = pl[static_cast<std::size_t>(best_nb)];
-        own[i] = limit;
-        changed[i] = true;
-        changed_at[i] = clock;
+  auto scan = [&](std::size_t i, std::int64_t clock, Scratch* sc) {
+    const bool full = changed_at[i] > scanned_at[i];
+    const std::int64_t since = scanned_at[i];
+    scanned_at[i] = clock;
+    // A reliable segment's own plane has the benefit of the doubt.
+    double limit = own[i] * (reliable[i] && pl[i].valid ? o.keep_ratio : 1.0);
+    int best_nb = -1;
+    graph.ForEachNeighbour(static_cast<std::int32_t>(i), [&](std::int32_t nb, double) {
+      if (!full && changed_at[static_cast<std::size_t>(nb)] <= since) return;
+      const Plane& q = pl[static_cast<std::size_t>(nb)];
+      if (!q.valid) return;
+      if (pl[i].valid && q.a == pl[i].a && q.b == pl[i].b && q.c == pl[i].c) return;
+      const double c = cost(i, q, &sc->evaluations);
+      if (c < limit) {
+        limit = c;
+        best_nb = nb;
       }
-      // Local search around the (new) plane, coarse to fine; from an
-      // unchanged plane it would end where it ended last time.
-      if ((full || best_nb >= 0) && o.refine_area >= 0 && units[i].area >= o.refine_area && pl[i].valid) {
-        const Segment& sg = units[i];
-        // Like the neighbour candidates, a unit with a plane of its own moves
-        // only for a clearly lower cost; the others for any real improvement.
-        const double keep = reliable[i] && !changed[i] ? o.keep_ratio : 1.0 - o.refine_margin;
-        const double ex = std::max(1, sg.width()), ey = std::max(1, sg.height());
-        load_local(i, pl[i]);
-        for (double delta = o.refine_step; delta >= o.refine_min_step * 0.999; delta *= 0.5) {
-          bool improved = true;
-          while (improved) {
-            improved = false;
-            for (int k = 0; k < 6; ++k) {
-              Plane q = pl[i];
-              const double sgn = k % 2 ? -1.0 : 1.0;
-              if (k < 2) {
-                q.c += sgn * delta;
-              } else if (k < 4) {
-                // Slope in x by `delta` across the width, pivoting at the centroid.
-                const double da = sgn * delta / ex;
-                q.a += da;
-                q.c -= da * sg.cx();
-                q.fronto = false;
-              } else {
-                const double db = sgn * delta / ey;
-                q.b += db;
-                q.c -= db * sg.cy();
-                q.fronto = false;
-              }
-              const double c = local_cost(i, q);
-              if (c < own[i] * keep - 1e-9) {
-                pl[i] = q;
-                own[i] = c;
-                changed[i] = true;
-                changed_at[i] = clock;
-                improved = true;
-              }
-            }
+    });
+    if (best_nb >= 0) {
+      pl[i] = pl[static_cast<std::size_t>(best_nb)];
+      own[i] = limit;
+      changed[i] = 1;
+      changed_at[i] = clock;
+    }
+    // Local search around the (new) plane, coarse to fine; from an
+    // unchanged plane it would end where it ended last time.
+    if (!((full || best_nb >= 0) && o.refine_area >= 0 && units[i].area >= o.refine_area && pl[i].valid)) return;
+    const Segment& sg = units[i];
+    // Like the neighbour candidates, a unit with a plane of its own moves
+    // only for a clearly lower cost; the others for any real improvement.
+    const double keep = reliable[i] && !changed[i] ? o.keep_ratio : 1.0 - o.refine_margin;
+    const double ex = std::max(1, sg.width()), ey = std::max(1, sg.height());
+    load_local(i, pl[i], sc);
+    for (double delta = o.refine_step; delta >= o.refine_min_step * 0.999; delta *= 0.5) {
+      bool improved = true;
+      while (improved) {
+        improved = false;
+        for (int k = 0; k < 6; ++k) {
+          Plane q = pl[i];
+          const double sgn = k % 2 ? -1.0 : 1.0;
+          if (k < 2) {
+            q.c += sgn * delta;
+          } else if (k < 4) {
+            // Slope in x by `delta` across the width, pivoting at the centroid.
+            const double da = sgn * delta / ex;
+            q.a += da;
+            q.c -= da * sg.cx();
+            q.fronto = false;
+          } else {
+            const double db = sgn * delta / ey;
+            q.b += db;
+            q.c -= db * sg.cy();
+            q.fronto = false;
+          }
+          const double c = local_cost(i, q, sc);
+          if (c < own[i] * keep - 1e-9) {
+            pl[i] = q;
+            own[i] = c;
+            changed[i] = 1;
+            changed_at[i] = clock;
+            improved = true;
           }
         }
       }
     }
+  };
+  // Sweeps in id order (forward, then backward, ...): good planes travel
+  // along the closing order. Consecutive units of which none is adjacent to
+  // another form a batch; scanning a batch's units at once (in parallel) reads
+  // exactly the planes the one-by-one sweep would, so the result is the same
+  // for any thread count.
+  const int workers = std::max(1, threads);
+  std::vector<Scratch> scratch(static_cast<std::size_t>(workers));
+  std::vector<std::int32_t> order(n);
+  std::int64_t clock = 0;
+  for (int pass = 0; pass < o.passes; ++pass) {
+    for (std::size_t k = 0; k < n; ++k)
+      order[k] = static_cast<std::int32_t>(pass % 2 == 0 ? k : n - 1 - k);
+    std::size_t start = 0;
+    while (start < n) {
+      // Extend the batch while the next unit has no neighbour inside it.
+      std::size_t end = start + 1;
+      const std::int32_t first_id = order[start];
+      while (end < n) {
+        const std::int32_t id = order[end];
+        bool clash = false;
+        graph.ForEachNeighbour(id, [&](std::int32_t nb, double) {
+          // Batch members are the ids between first_id and id (either direction).
+          if (pass % 2 == 0 ? (nb >= first_id && nb < id) : (nb <= first_id && nb > id)) clash = true;
+        });
+        if (clash) break;
+        ++end;
+      }
+      const std::size_t count = end - start;
+      detail::ParallelFor(count >= 32 ? workers : 1, count, [&](std::size_t lo, std::size_t hi, std::size_t piece) {
+        for (std::size_t k = lo; k < hi; ++k) scan(static_cast<std::size_t>(order[start + k]), clock, &scratch[piece]);
+      });
+      ++clock;
+      start = end;
+    }
   }
+  for (const Scratch& sc : scratch) st.evaluations += sc.evaluations;
   for (bool c : changed) st.changed += c;
   if (stats) *stats = st;
 }
