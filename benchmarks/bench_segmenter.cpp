@@ -1,7 +1,9 @@
 // Micro-benchmarks of the streaming segmenter: time per pixel on synthetic
 // procedural images (0.3 .. 25 MP, generated here) and on real Middlebury
 // images (Q, H, 2x-upscaled H ~ 6 MP, and ~25 MP by upscaling), grey without
-// and with smoothing, and colour. Results and commands: docs/SEGMENTER.md.
+// and with smoothing, colour, and the matcher's options ("matcher": colour,
+// T_run 8, T_step 4, T_link 3, spans, its scanline edge_samples). Results and
+// commands: docs/SEGMENTER.md.
 //
 //   build/bench/benchmarks/bench_segmenter --benchmark_repetitions=5
 //       --benchmark_report_aggregates_only=true [--data /work/shared/data]
@@ -24,6 +26,7 @@
 #include <vector>
 
 #include "segstereo/segmenter.hpp"
+#include "segstereo/stereo_matcher.hpp"
 
 namespace {
 
@@ -137,8 +140,12 @@ struct Mode {
   const char* name;
   bool colour;
   int smoothing;
+  bool matcher = false;  // the matcher's options (MatcherSegmenterOptions, spans, its scanline edge_samples)
 };
-const Mode kModes[] = {{"grey_s0", false, 0}, {"grey_s1", false, 1}, {"colour_s1", true, 1}, {"grey_s2", false, 2}};
+const Mode kModes[] = {{"grey_s0", false, 0}, {"grey_s1", false, 1}, {"colour_s1", true, 1}, {"grey_s2", false, 2},
+                       {"matcher", true, 1, true}};
+// edge_samples on the matcher's scanline path (stereo_matcher.cpp).
+constexpr int kMatcherScanlineEdgeSamples = 2;
 
 void BM_Segment(benchmark::State& state, std::string image, Mode mode) {
   const cv::Mat* src = GetImage(image);
@@ -150,6 +157,14 @@ void BM_Segment(benchmark::State& state, std::string image, Mode mode) {
   cv::Mat in = *src;
   if (!mode.colour) cv::cvtColor(*src, in, cv::COLOR_RGB2GRAY);
   SegmenterOptions opt;
+  if (mode.matcher) {
+    // As StereoMatcher segments a view on its scanline path (colour, T_run 8,
+    // T_step 4, T_link 3, spans kept); the callback drops the segment, as the
+    // streamed right view does once it has read it.
+    opt = segstereo::MatcherSegmenterOptions();
+    opt.keep_spans = true;
+    opt.edge_samples = kMatcherScanlineEdgeSamples;
+  }
   opt.colour = mode.colour;
   opt.smoothing = mode.smoothing;
   LineSegmenter seg(in.cols, in.channels(), PixelType::kU8, opt);
