@@ -39,6 +39,9 @@ constexpr int kMaxWidth = 1 << 23;  // keeps S_r * n_q and T * n_r * n_q inside 
 constexpr std::int32_t kClosed = std::numeric_limits<std::int32_t>::min();
 constexpr std::uint64_t kNoHandle = ~std::uint64_t{0};
 constexpr std::uint32_t kMinAdjacencyLimit = 16;
+// Slots and the emitted segment keep span / id buffers of at most this many
+// entries for reuse; larger ones leave with the segment (memory O(width)).
+constexpr std::size_t kKeptCapacity = 64;
 
 std::string Field(const char* name, const std::string& what) {
   return std::string("SegmenterOptions.") + name + " " + what;
@@ -435,6 +438,7 @@ struct LineSegmenter::Impl {
 
   SegmentCallback callback;
   std::vector<Segment> queue;
+  Segment emit;  // the segment being emitted (Close), reused
   bool finished = false;
   int rows_pushed = 0;
 
@@ -525,6 +529,8 @@ struct LineSegmenter::Impl {
     l.earlier.clear();
     l.edges.clear();
     l.spans.clear();
+    Trim(l.earlier);  // a merged-away slot may hold a large buffer
+    Trim(l.spans);
     free_slots.push_back(slot);
     --live;
   }
@@ -882,10 +888,15 @@ struct LineSegmenter::Impl {
     merged_slots.clear();
   }
 
+  // The segment handed to the callback is a member: a callback that only
+  // reads it (or moves out some vectors) leaves the other vectors' buffers
+  // here, and the next segment reuses them (no allocation per segment). A
+  // callback that moves it away leaves empty vectors, and the next segment
+  // allocates its vectors with their exact sizes.
   void Close(std::int32_t slot) {
     Node& s = N(slot);
     Lists& l = L(slot);
-    Segment seg;
+    Segment& seg = emit;
     seg.id = next_id++;
     seg.y0 = s.y0;
     seg.y1 = s.last_row;
@@ -893,9 +904,9 @@ struct LineSegmenter::Impl {
     seg.x_max = s.x_max;
     seg.area = s.area;
     seg.channels = channels;
-    for (int c = 0; c < channels; ++c) {
-      seg.sum[static_cast<std::size_t>(c)] = s.sum[c];
-      seg.sum_sq[static_cast<std::size_t>(c)] = s.sum_sq[c];
+    for (int c = 0; c < kMaxChannels; ++c) {  // every field: a callback may have changed the last one
+      seg.sum[static_cast<std::size_t>(c)] = c < channels ? s.sum[c] : 0;
+      seg.sum_sq[static_cast<std::size_t>(c)] = c < channels ? s.sum_sq[c] : 0;
     }
     seg.sum_x = s.sum_x;
     seg.sum_y = s.sum_y;
@@ -918,13 +929,30 @@ struct LineSegmenter::Impl {
       if (s.spans_unsorted)
         std::sort(l.spans.begin(), l.spans.end(),
                   [](const Span& a, const Span& b) { return a.y != b.y ? a.y < b.y : a.x0 < b.x0; });
-      seg.spans = std::move(l.spans);
-      l.spans = {};
+      if (l.spans.capacity() <= kKeptCapacity) {
+        seg.spans.assign(l.spans.begin(), l.spans.end());  // copy: the slot keeps its (small) buffer
+      } else {
+        seg.spans.swap(l.spans);  // a large list goes out as it is; the slot gets the old small buffer
+      }
+    } else {
+      seg.spans.clear();
     }
     FreeSlot(slot);
     ++stats.segments;
-    if (callback) callback(std::move(seg));
-    else queue.push_back(std::move(seg));
+    if (callback) {
+      callback(std::move(seg));
+      // Buffers kept for the next segment stay small (memory O(width)).
+      Trim(seg.edges);
+      Trim(seg.earlier_neighbours);
+      Trim(seg.spans);
+    } else {
+      queue.push_back(std::move(seg));
+    }
+  }
+
+  template <class V>
+  static void Trim(V& v) {
+    if (v.capacity() > kKeptCapacity) V().swap(v);
   }
 
   template <int C>
@@ -1011,6 +1039,8 @@ struct LineSegmenter::Impl {
     for (const Lists& l : lists)
       b += l.adj.buf.capacity() * sizeof(std::uint64_t) + l.earlier.capacity() * sizeof(std::int32_t) +
            l.edges.capacity() * sizeof(EdgeSample) + l.spans.capacity() * sizeof(Span);
+    b += emit.edges.capacity() * sizeof(EdgeSample) + emit.earlier_neighbours.capacity() * sizeof(std::int32_t) +
+         emit.spans.capacity() * sizeof(Span);
     return b;
   }
 };

@@ -27,16 +27,53 @@ using test::TestImage;
 
 // ---------------------------------------------------------------- helpers
 
-enum class Feed { kWhole, kRowPointers, kChunks };
+enum class Feed { kWhole, kRowPointers, kChunks, kReadingCallback, kPartlyMovingCallback };
+
+// Overwrites every field of a segment a callback was handed (and may change):
+// the segmenter must not depend on what its callback left behind.
+void Scribble(Segment& s, std::uint32_t seed) {
+  const std::int32_t v = static_cast<std::int32_t>(seed % 1000) - 500;
+  s.id = s.y0 = s.y1 = s.x_min = s.x_max = s.channels = s.run_count = s.sample_stride = v;
+  s.area = s.sum_x = s.sum_y = v;
+  s.sum.fill(v);
+  s.sum_sq.fill(v);
+  s.small = !s.small;
+  s.edges.resize(seed % 7, EdgeSample{v, v, v, 0.5f, 0.25f});
+  s.earlier_neighbours.resize(seed % 5, v);
+  s.spans.resize(seed % 3, Span{v, v, v});
+}
 
 // Streams `view` through a LineSegmenter fed as `feed`, collecting the
-// segments through a callback (kWhole / kChunks) or the pull queue (kRowPointers).
+// segments through a callback (kWhole / kChunks), the pull queue
+// (kRowPointers), or a callback that copies the segment it is handed and
+// scribbles on it (kReadingCallback: the segmenter reuses the buffers it gets
+// back), or moves only some of its vectors out (kPartlyMovingCallback).
 std::vector<Segment> Stream(const ImageView& view, const SegmenterOptions& opt, Feed feed,
                             SegmenterStats* stats = nullptr, std::uint32_t chunk_seed = 1) {
   LineSegmenter seg(view.width, view.channels, view.type, opt);
   std::vector<Segment> out;
-  if (feed != Feed::kRowPointers) seg.SetCallback([&out](Segment&& s) { out.push_back(std::move(s)); });
-  if (feed == Feed::kWhole) {
+  std::uint32_t calls = chunk_seed;
+  if (feed == Feed::kReadingCallback) {
+    seg.SetCallback([&out, &calls](Segment&& s) {
+      out.push_back(s);  // a copy
+      Scribble(s, calls++);
+    });
+  } else if (feed == Feed::kPartlyMovingCallback) {
+    seg.SetCallback([&out, &calls](Segment&& s) {
+      Segment copy = s;
+      switch (calls++ % 4) {  // take one vector (or none) by moving, copy the rest
+        case 0: copy.edges = std::move(s.edges); break;
+        case 1: copy.earlier_neighbours = std::move(s.earlier_neighbours); break;
+        case 2: copy.spans = std::move(s.spans); break;
+        default: break;
+      }
+      out.push_back(std::move(copy));
+      if (calls % 3 == 0) Scribble(s, calls);
+    });
+  } else if (feed != Feed::kRowPointers) {
+    seg.SetCallback([&out](Segment&& s) { out.push_back(std::move(s)); });
+  }
+  if (feed == Feed::kWhole || feed == Feed::kReadingCallback || feed == Feed::kPartlyMovingCallback) {
     seg.PushRows(view);
   } else if (feed == Feed::kRowPointers) {
     for (int y = 0; y < view.height; ++y) {
@@ -94,6 +131,8 @@ void ExpectMatchesReference(const ImageView& view, const SegmenterOptions& opt) 
   ASSERT_EQ(got.channels, ref.channels) << what;
   ExpectSameSegments(got.segments, ref.segments, what);
   ASSERT_TRUE(got.labels == ref.labels) << what;
+  // A callback that only reads the segments (the segmenter then reuses their buffers).
+  ExpectSameSegments(Stream(view, opt, Feed::kReadingCallback), ref.segments, what + " reading callback");
 }
 
 // Properties of a segmentation that must hold whatever the thresholds:
@@ -670,6 +709,10 @@ TEST(SegmenterProperties, RowByRowEqualsWhole) {
     ExpectSameSegments(Stream(img.view, o, Feed::kChunks, nullptr, static_cast<std::uint32_t>(rep)), whole,
                        what + " chunks");
     ExpectSameSegments(SegmentImage(img.view, o).segments, whole, what + " SegmentImage");
+    ExpectSameSegments(Stream(img.view, o, Feed::kReadingCallback, nullptr, static_cast<std::uint32_t>(rep)), whole,
+                       what + " reading callback");
+    ExpectSameSegments(Stream(img.view, o, Feed::kPartlyMovingCallback, nullptr, static_cast<std::uint32_t>(rep)),
+                       whole, what + " partly moving callback");
     if (HasFatalFailure()) return;
   }
 }
