@@ -2,8 +2,8 @@
 // procedural images (0.3 .. 25 MP, generated here) and on real Middlebury
 // images (Q, H, 2x-upscaled H ~ 6 MP, and ~25 MP by upscaling), grey without
 // and with smoothing, colour, and the matcher's options ("matcher": colour,
-// T_run 8, T_step 4, T_link 3, spans, its scanline edge_samples). Results and
-// commands: docs/SEGMENTER.md.
+// T_run 8, T_step 4, T_link 3, spans, no edge samples; "matcher_k2": 2 edge
+// samples). Results and commands: docs/SEGMENTER.md.
 //
 //   build/bench/benchmarks/bench_segmenter --benchmark_repetitions=5
 //       --benchmark_report_aggregates_only=true [--data /work/shared/data]
@@ -140,12 +140,14 @@ struct Mode {
   const char* name;
   bool colour;
   int smoothing;
-  bool matcher = false;  // the matcher's options (MatcherSegmenterOptions, spans, its scanline edge_samples)
+  bool matcher = false;  // the matcher's options (MatcherSegmenterOptions, spans) with edge_samples:
+  int edge_samples = 0;
 };
-const Mode kModes[] = {{"grey_s0", false, 0}, {"grey_s1", false, 1}, {"colour_s1", true, 1}, {"grey_s2", false, 2},
-                       {"matcher", true, 1, true}};
-// edge_samples on the matcher's scanline path (stereo_matcher.cpp).
-constexpr int kMatcherScanlineEdgeSamples = 2;
+// "matcher": as the matcher's scanline path (stereo_matcher.cpp: no edge
+// samples); "matcher_k2": with the 2 it used before edge_samples = 0 existed.
+const Mode kModes[] = {{"grey_s0", false, 0},          {"grey_s1", false, 1},
+                       {"colour_s1", true, 1},         {"grey_s2", false, 2},
+                       {"matcher", true, 1, true, 0},  {"matcher_k2", true, 1, true, 2}};
 
 void BM_Segment(benchmark::State& state, std::string image, Mode mode) {
   const cv::Mat* src = GetImage(image);
@@ -163,7 +165,7 @@ void BM_Segment(benchmark::State& state, std::string image, Mode mode) {
     // streamed right view does once it has read it.
     opt = segstereo::MatcherSegmenterOptions();
     opt.keep_spans = true;
-    opt.edge_samples = kMatcherScanlineEdgeSamples;
+    opt.edge_samples = mode.edge_samples;
   }
   opt.colour = mode.colour;
   opt.smoothing = mode.smoothing;

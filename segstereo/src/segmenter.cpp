@@ -414,8 +414,9 @@ void SegmenterOptions::Check() const {
     throw InvalidArgument(Field("link_threshold", "must be in 0..255, got " + std::to_string(link_threshold)));
   if (connectivity != 4 && connectivity != 8)
     throw InvalidArgument(Field("connectivity", "must be 4 or 8, got " + std::to_string(connectivity)));
-  if (edge_samples < 2 || edge_samples > (1 << 20))
-    throw InvalidArgument(Field("edge_samples", "must be in 2..1048576, got " + std::to_string(edge_samples)));
+  if (edge_samples != 0 && (edge_samples < 2 || edge_samples > (1 << 20)))
+    throw InvalidArgument(Field("edge_samples", "must be 0 (no edge samples) or in 2..1048576, got " +
+                                                    std::to_string(edge_samples)));
   if (min_segment_area < 0)
     throw InvalidArgument(Field("min_segment_area", "must be >= 0, got " + std::to_string(min_segment_area)));
   if (input_max < 0 || input_max > 65535)
@@ -434,6 +435,7 @@ struct LineSegmenter::Impl {
   std::int64_t t_run = 0, t_step = 0, t_link = 0;
   int ext = 0;    // 1 for 8-connectivity: a run reaches one pixel further on both sides
   int two_k = 0;  // at most this many edge samples
+  bool edges_on = true;  // edge_samples > 0
   bool keep_spans = false;
 
   SegmentCallback callback;
@@ -470,6 +472,7 @@ struct LineSegmenter::Impl {
     t_link = detail::ScaleThreshold(opt.link_threshold, input_max);
     ext = opt.connectivity == 8 ? 1 : 0;
     two_k = 2 * opt.edge_samples;
+    edges_on = opt.edge_samples > 0;
     keep_spans = opt.keep_spans;
     cur.Allocate(width, channels);
     prev.Allocate(width, channels);
@@ -559,7 +562,7 @@ struct LineSegmenter::Impl {
     // The stride check runs for every run (a segment's first run in the row
     // is not predictable, the stride growing is rare).
     s.last_row = y;
-    if (detail::SampleRowCount(s.y0, y, s.stride_log2) > two_k) GrowStride(slot, y);
+    if (edges_on && detail::SampleRowCount(s.y0, y, s.stride_log2) > two_k) GrowStride(slot, y);
     const std::int32_t x0 = cur.bounds[static_cast<std::size_t>(i)];
     const std::int32_t x1 = cur.bounds[static_cast<std::size_t>(i) + 1];
     const std::int64_t n = x1 - x0;
@@ -599,14 +602,16 @@ struct LineSegmenter::Impl {
     // decimation to the common stride they cover the same rows where they overlap.
     const std::int32_t y0 = std::min(s.y0, g.y0);
     const std::int32_t last = std::max(s.last_row, g.last_row);
-    int k = std::max(s.stride_log2, g.stride_log2);
-    while (detail::SampleRowCount(y0, last, k) > two_k) ++k;
-    if (k != s.stride_log2) Decimate(sl.edges, k);
-    if (k != g.stride_log2) Decimate(gl.edges, k);
-    MergeEdges(sl.edges, gl.edges);
+    if (edges_on) {
+      int k = std::max(s.stride_log2, g.stride_log2);
+      while (detail::SampleRowCount(y0, last, k) > two_k) ++k;
+      if (k != s.stride_log2) Decimate(sl.edges, k);
+      if (k != g.stride_log2) Decimate(gl.edges, k);
+      MergeEdges(sl.edges, gl.edges);
+      s.stride_log2 = k;
+    }
     s.y0 = y0;
     s.last_row = last;
-    s.stride_log2 = k;
     AppendInto(sl.earlier, gl.earlier);
     if (keep_spans) {
       AppendInto(sl.spans, gl.spans);
@@ -812,14 +817,14 @@ struct LineSegmenter::Impl {
                                 GreySum<C>(cur, i), xb - x);
   }
 
+  // Resolves this row's labels to their roots and adds this row's edge
+  // samples. Done at the end of the row, after its merges, so a sample is
+  // made once per segment and row from the final roots; runs come in x
+  // order, so the first run of a segment is its leftmost.
   template <int C>
-  void EndOfRow(int y, const std::uint16_t* row) {
+  void SampleEdges(int y, const std::uint16_t* row) {
     const int m = cur.count;
     std::int32_t* clabel = cur.label.data();
-    // 1. Resolve this row's labels (the next row links against roots) and
-    //    add this row's edge samples. Done here, after the row's merges, so
-    //    a sample is made once per segment and row from the final roots;
-    //    runs come in x order, so the first run of a segment is its leftmost.
     sampled.clear();
     for (int i = 0; i < m; ++i) {
       const std::int32_t r = Find(clabel[i]);
@@ -839,6 +844,19 @@ struct LineSegmenter::Impl {
     for (const std::int32_t r : sampled) {
       const int i = N(r).right_run;
       L(r).edges.back().right = i + 1 < m ? BoundaryBefore<C>(row, i + 1) : static_cast<float>(width) - 0.5f;
+    }
+  }
+
+  template <int C>
+  void EndOfRow(int y, const std::uint16_t* row) {
+    const int m = cur.count;
+    std::int32_t* clabel = cur.label.data();
+    // 1. Resolve this row's labels (the next row links against roots) and
+    //    add this row's edge samples.
+    if (edges_on) {
+      SampleEdges<C>(y, row);
+    } else {
+      for (int i = 0; i < m; ++i) clabel[i] = Find(clabel[i]);
     }
     // 2. This row's adjacency, from final roots: horizontally consecutive
     //    runs, and overlapping runs of the previous row that did not link.
@@ -912,7 +930,7 @@ struct LineSegmenter::Impl {
     seg.sum_y = s.sum_y;
     seg.run_count = s.run_count;
     seg.small = s.area < opt.min_segment_area;
-    seg.sample_stride = std::int32_t{1} << s.stride_log2;
+    seg.sample_stride = edges_on ? std::int32_t{1} << s.stride_log2 : 0;
     seg.edges.assign(l.edges.begin(), l.edges.end());  // copy: the slot keeps its capacity
     // Every live neighbour learns this id; the list entries are roots (the
     // dirty pass of this row rewrote any that named merged labels).

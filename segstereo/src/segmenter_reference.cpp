@@ -276,7 +276,11 @@ Segmentation SegmentImageReference(const ImageView& image, const SegmenterOption
     }
     s.small = s.area < options.min_segment_area;
     // Edge samples: rows y % s == 0 in [y0, y1], s the smallest power of two
-    // giving at most 2K such rows.
+    // giving at most 2K such rows; none (stride 0) for K = 0.
+    if (options.edge_samples == 0) {
+      s.sample_stride = 0;
+      continue;
+    }
     int stride = 1;
     const auto count = [&](int st) {
       int c = 0;

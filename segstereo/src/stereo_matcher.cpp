@@ -209,8 +209,8 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
                                                static_cast<std::int64_t>(std::ceil(o.min_segment_fraction * area)));
   SegmenterOptions so_left, so_right;
   // The scanline path never reads the edge samples (they serve the
-  // descriptor path): keep the fewest the segmenter allows (memory).
-  if (scanline) so.edge_samples = 2;
+  // descriptor path): none (time and memory).
+  if (scanline) so.edge_samples = 0;
   so_left = so_right = so;
   so_left.keep_spans = true;  // the painter needs the left spans
   so_right.keep_spans = true;  // sampled rows (streamed), or the descriptor path's right labels

@@ -209,6 +209,11 @@ void ExpectConsistent(const ImageView& view, const SegmenterOptions& opt, const 
     // stride is the smallest power of two giving at most 2K of them, and the
     // sample's pixels are the row's extremes with the sub-pixel boundary
     // within the pixel pair it separates.
+    if (opt.edge_samples == 0) {  // no samples at all
+      ASSERT_EQ(s.sample_stride, 0) << what;
+      ASSERT_TRUE(s.edges.empty()) << what;
+      continue;
+    }
     int count = 0;
     for (int y = s.y0; y <= s.y1; ++y) count += y % s.sample_stride == 0;
     ASSERT_LE(count, 2 * opt.edge_samples) << what;
@@ -847,6 +852,54 @@ TEST(SegmenterProperties, NeighboursOffChangesOnlyTheLists) {
   ExpectSameSegments(a, b, "neighbours off");
 }
 
+TEST(SegmenterProperties, NoEdgeSamplesChangesOnlyTheSamples) {
+  // edge_samples = 0: no samples (stride 0), everything else as with samples,
+  // on random images and options (also the reference and the properties).
+  std::mt19937 rng(2024);
+  int sampled = 0;
+  for (int rep = 0; rep < 40; ++rep) {
+    const int w = 1 + static_cast<int>(rng() % 60), h = 1 + static_cast<int>(rng() % 70);
+    SegmenterOptions with = RandomOptions(rng, rng() % 2 == 0);
+    with.keep_spans = true;
+    SegmenterOptions without = with;
+    without.edge_samples = 0;
+    auto img = MakeImage(w, h, 3, rng() % 2 ? PixelType::kU8 : PixelType::kU16, Layout::kPadded,
+                         test::BlobsAndNoise(static_cast<std::uint32_t>(rng()), w, h, rng() % 2 ? 255 : 65535, 9));
+    const std::string what = Describe(img.view, without);
+    ExpectMatchesReference(img.view, without);
+    if (HasFatalFailure()) return;
+    const Segmentation none = SegmentImage(img.view, without, true);
+    ExpectConsistent(img.view, without, none);
+    if (HasFatalFailure()) return;
+    ExpectSameSegments(Stream(img.view, without, Feed::kRowPointers), none.segments, what + " row pointers");
+    auto a = SegmentImage(img.view, with).segments;
+    for (Segment& s : a) {
+      sampled += static_cast<int>(s.edges.size());
+      s.edges.clear();
+      s.sample_stride = 0;
+    }
+    ExpectSameSegments(a, none.segments, what + " against samples");
+    if (HasFatalFailure()) return;
+  }
+  EXPECT_GT(sampled, 1000);  // the comparison had samples to drop
+  // Tall segments (stride growth, merges of strided segments) without samples.
+  SegmenterOptions o;
+  o.edge_samples = 0;
+  o.smoothing = 0;
+  o.connectivity = 8;
+  o.keep_spans = true;
+  auto zig = MakeImage(9, 200, 1, PixelType::kU8, Layout::kFlipped,
+                       [](int x, int y, int) { return (x == 2 || x == 6 || (y % 37 == 36)) ? 200 : 20; });
+  ExpectMatchesReference(zig.view, o);
+  for (const Named& p : StructuredPictures()) {
+    o.colour = true;
+    auto img = MakeImage(p.w, p.h, 3, PixelType::kU8, Layout::kContiguous, p.f);
+    SCOPED_TRACE(p.name);
+    ExpectMatchesReference(img.view, o);
+    if (HasFatalFailure()) return;
+  }
+}
+
 TEST(SegmenterProperties, PaintLabelsNeedsSpans) {
   auto img = MakeImage(8, 6, 1, PixelType::kU8, Layout::kContiguous, test::BlobsAndNoise(3, 8, 6, 255, 0));
   SegmenterOptions o;
@@ -880,6 +933,10 @@ TEST(SegmenterErrors, OptionsCheckNamesTheField) {
   { auto b = o; b.link_threshold = -5; expect_bad(b, "link_threshold"); }
   { auto b = o; b.connectivity = 6; expect_bad(b, "connectivity"); }
   { auto b = o; b.edge_samples = 1; expect_bad(b, "edge_samples"); }
+  { auto b = o; b.edge_samples = -1; expect_bad(b, "edge_samples"); }
+  { auto b = o; b.edge_samples = (1 << 20) + 1; expect_bad(b, "edge_samples"); }
+  { auto b = o; b.edge_samples = 0; EXPECT_NO_THROW(b.Check()); }  // no samples
+  { auto b = o; b.edge_samples = 2; EXPECT_NO_THROW(b.Check()); }
   { auto b = o; b.min_segment_area = -1; expect_bad(b, "min_segment_area"); }
   { auto b = o; b.input_max = 70000; expect_bad(b, "input_max"); }
   { auto b = o; b.input_max = -1; expect_bad(b, "input_max"); }

@@ -147,6 +147,30 @@ def test_descriptors_and_adjacency_match_the_label_image(connectivity, absorb):
             assert xl - 1 <= left <= xl and xr <= right <= xr + 1
 
 
+@pytest.mark.parametrize("colour", [False, True])
+def test_no_edge_samples_changes_only_the_samples(colour):
+    img = blobs(40, 50, 3, seed=5)
+    with_samples = segstereo.segment(img, colour=colour, edge_samples=2)
+    none = segstereo.segment(img, colour=colour, edge_samples=0)
+    assert len(none) == len(with_samples) > 1
+    np.testing.assert_array_equal(none.sample_stride, 0)
+    np.testing.assert_array_equal(none.edge_offsets, 0)
+    assert len(none.edge_y) == len(none.edge_left) == 0 and len(none.edges_of(0)["y"]) == 0
+    assert len(with_samples.edge_y) >= len(with_samples)
+    for key in ("id", "y0", "y1", "x_min", "x_max", "area", "sum", "sum_sq", "sum_x", "sum_y", "run_count",
+                "small", "neighbour_offsets", "earlier_neighbours"):
+        np.testing.assert_array_equal(getattr(none, key), getattr(with_samples, key), err_msg=key)
+    np.testing.assert_array_equal(none.labels, with_samples.labels)
+    # Streaming too.
+    ls = segstereo.LineSegmenter(img.shape[1], 3, np.uint8, colour=colour, edge_samples=0)
+    for row in img:
+        ls.push_row(row)
+    ls.finish()
+    streamed = ls.take()
+    np.testing.assert_array_equal(streamed.sample_stride, 0)
+    np.testing.assert_array_equal(streamed.area, none.area)
+
+
 def test_uint16_scaled_equals_uint8():
     img = blobs(25, 40, seed=5)
     a = segstereo.segment(img, smoothing=0, run_threshold=10, step_threshold=20, link_threshold=5)
@@ -266,6 +290,8 @@ def test_option_errors():
         segstereo.segment(img, run_threshold=256)
     with pytest.raises(ValueError, match="edge_samples"):
         segstereo.segment(img, edge_samples=1)
+    with pytest.raises(ValueError, match="edge_samples"):
+        segstereo.segment(img, edge_samples=-1)
     with pytest.raises(ValueError, match="input_max"):
         segstereo.segment(img, input_max=300)  # above 255 for uint8
     with pytest.raises(ValueError):

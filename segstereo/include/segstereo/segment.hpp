@@ -54,6 +54,7 @@ struct Segment {
   // kept, K = SegmenterOptions::edge_samples). Sorted by y. Rows that are
   // multiples of a larger stride are present in every segment with a smaller
   // stride that covers them, so two segments can be compared row by row.
+  // K = 0 keeps no samples: sample_stride 0, edges empty.
   std::int32_t sample_stride = 1;
   std::vector<EdgeSample> edges;
 

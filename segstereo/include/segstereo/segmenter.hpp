@@ -50,7 +50,9 @@ struct SegmenterOptions {
   // (diagonal contact is enough).
   int connectivity = 4;
   // K: each segment keeps boundary samples at between K and 2K rows
-  // (every row when it is at most 2K rows high). 2 .. 1<<20.
+  // (every row when it is at most 2K rows high). 2 .. 1<<20, or 0: no
+  // samples at all (Segment::edges empty, sample_stride 0; saves the time of
+  // the sub-pixel edges when nothing reads them).
   int edge_samples = 8;
   // Segments with area (pixels) below this are still emitted, with
   // Segment::small = true. >= 0; 0 marks none.
