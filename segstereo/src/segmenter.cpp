@@ -73,7 +73,9 @@ struct Node {
   // in both lists, so it is skipped without touching the lists.
   std::uint64_t cache[4] = {kNoHandle, kNoHandle, kNoHandle, kNoHandle};
   std::uint32_t cache_next = 0;
+  std::int32_t sample_row = -1;  // end of row: the row of the sample being made (its first run seen)
 };
+static_assert(sizeof(Node) == 160, "the hot part of a label slot: keep it small");
 
 // Handles of adjacent live labels (may repeat until compacted). Invariant:
 // size <= limit < buf.size(), so an insertion writes first and then keeps
@@ -453,7 +455,14 @@ struct LineSegmenter::Impl {
   std::vector<std::int32_t> unlinked;      // this row's overlapping, not linked runs: (i, k) pairs
   int unlinked_count = 0;
   std::vector<EdgeSample> edge_scratch;
-  std::vector<std::int32_t> sampled;  // end of row: segments with an edge sample in this row
+  std::vector<std::int32_t> sampled;  // end of row: (root, leftmost run) of the segments sampled in this row
+  // End of row: sub-pixel boundaries before run k (k = 0 .. count), computed
+  // once each (a boundary between two sampled segments is the right edge of
+  // one and the left edge of the other); valid where boundary_stamp == row_serial.
+  std::vector<float> boundary;
+  std::vector<std::uint32_t> boundary_stamp;
+  std::vector<std::int32_t> boundary_needed;
+  std::uint32_t row_serial = 0;  // rows segmented by this object (never reset)
   std::vector<std::uint8_t> step_ok;  // DetectRuns scratch
   std::int64_t next_stamp = 0;
   std::int32_t next_id = 0;
@@ -479,6 +488,12 @@ struct LineSegmenter::Impl {
     // Overlapping pairs per row: at most m + pm - 1 sharing a column, plus
     // 2 per run for the diagonal ones of 8-connectivity: <= 4 width pairs.
     unlinked.assign(8 * static_cast<std::size_t>(width) + 2, 0);
+    if (edges_on) {
+      boundary.assign(static_cast<std::size_t>(width) + 1, 0.f);
+      boundary_stamp.assign(static_cast<std::size_t>(width) + 1, 0);
+      boundary_needed.reserve(static_cast<std::size_t>(width) + 1);
+      sampled.reserve(2 * static_cast<std::size_t>(width));
+    }
     step_ok.assign(static_cast<std::size_t>(width) + kBlock, 0);
   }
 
@@ -746,6 +761,7 @@ struct LineSegmenter::Impl {
     for (auto& e : s.cache) e = kNoHandle;
     s.cache_next = 0;
     s.merged = s.dirty = s.spans_unsorted = false;
+    s.sample_row = -1;
     Lists& l = L(slot);
     l.adj.limit = kMinAdjacencyLimit;
     if (keep_spans) l.spans.push_back(Span{y, x0, x1});
@@ -824,26 +840,43 @@ struct LineSegmenter::Impl {
   template <int C>
   void SampleEdges(int y, const std::uint16_t* row) {
     const int m = cur.count;
-    std::int32_t* clabel = cur.label.data();
+    std::int32_t* const clabel = cur.label.data();
+    const std::int32_t* const b = cur.bounds.data();
     sampled.clear();
     for (int i = 0; i < m; ++i) {
       const std::int32_t r = Find(clabel[i]);
       clabel[i] = r;
-      if ((y & ((std::int32_t{1} << N(r).stride_log2) - 1)) != 0) continue;
-      std::vector<EdgeSample>& edges = L(r).edges;
-      if (edges.empty() || edges.back().y != y) {
-        EdgeSample& e = edges.emplace_back();
-        e.y = y;
-        e.x_left = cur.bounds[static_cast<std::size_t>(i)];
-        e.left = BoundaryBefore<C>(row, i);
+      Node& n = N(r);
+      if ((y & ((std::int32_t{1} << n.stride_log2) - 1)) != 0) continue;
+      if (n.sample_row != y) {
+        n.sample_row = y;
         sampled.push_back(r);
+        sampled.push_back(i);
       }
-      edges.back().x_right = cur.bounds[static_cast<std::size_t>(i) + 1] - 1;
-      N(r).right_run = i;
+      n.right_run = i;
     }
-    for (const std::int32_t r : sampled) {
-      const int i = N(r).right_run;
-      L(r).edges.back().right = i + 1 < m ? BoundaryBefore<C>(row, i + 1) : static_cast<float>(width) - 0.5f;
+    if (sampled.empty()) return;
+    // The boundaries the samples need, each computed once, in one loop of
+    // independent divisions.
+    const std::uint32_t serial = ++row_serial == 0 ? ++row_serial : row_serial;  // 0 marks nothing
+    std::uint32_t* const stamp = boundary_stamp.data();
+    boundary_needed.clear();
+    const auto need = [&](int k) {
+      if (stamp[k] != serial) {
+        stamp[k] = serial;
+        boundary_needed.push_back(k);
+      }
+    };
+    for (std::size_t u = 0; u < sampled.size(); u += 2) {
+      need(sampled[u + 1]);
+      need(N(sampled[u]).right_run + 1);
+    }
+    float* const bnd = boundary.data();
+    for (const std::int32_t k : boundary_needed)
+      bnd[k] = k == m ? static_cast<float>(width) - 0.5f : BoundaryBefore<C>(row, k);
+    for (std::size_t u = 0; u < sampled.size(); u += 2) {
+      const std::int32_t r = sampled[u], left = sampled[u + 1], right = N(r).right_run;
+      L(r).edges.push_back(EdgeSample{y, b[left], b[right + 1] - 1, bnd[left], bnd[right + 1]});
     }
   }
 
@@ -1054,6 +1087,8 @@ struct LineSegmenter::Impl {
                     unlinked.capacity() * sizeof(std::int32_t);
     b += nodes.capacity() * sizeof(Node) + free_slots.capacity() * sizeof(std::int32_t);
     b += lists.capacity() * sizeof(Lists);
+    b += boundary.capacity() * sizeof(float) + boundary_stamp.capacity() * sizeof(std::uint32_t) +
+         boundary_needed.capacity() * sizeof(std::int32_t) + sampled.capacity() * sizeof(std::int32_t);
     for (const Lists& l : lists)
       b += l.adj.buf.capacity() * sizeof(std::uint64_t) + l.earlier.capacity() * sizeof(std::int32_t) +
            l.edges.capacity() * sizeof(EdgeSample) + l.spans.capacity() * sizeof(Span);
