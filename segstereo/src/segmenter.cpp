@@ -876,7 +876,12 @@ struct LineSegmenter::Impl {
       bnd[k] = k == m ? static_cast<float>(width) - 0.5f : BoundaryBefore<C>(row, k);
     for (std::size_t u = 0; u < sampled.size(); u += 2) {
       const std::int32_t r = sampled[u], left = sampled[u + 1], right = N(r).right_run;
-      L(r).edges.push_back(EdgeSample{y, b[left], b[right + 1] - 1, bnd[left], bnd[right + 1]});
+      EdgeSample& e = L(r).edges.emplace_back();  // field by field: a temporary would be stored and reloaded
+      e.y = y;
+      e.x_left = b[left];
+      e.x_right = b[right + 1] - 1;
+      e.left = bnd[left];
+      e.right = bnd[right + 1];
     }
   }
 
