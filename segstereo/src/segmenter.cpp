@@ -64,6 +64,7 @@ struct Node {
   bool merged = false;           // merged away in this row; freed at its end
   bool dirty = false;            // adjacency list needs rewriting at the end of the row
   bool spans_unsorted = false;   // spans were concatenated by a merge
+  bool earlier_unsorted = false; // earlier ids were concatenated by a merge (may also repeat)
   std::int64_t area = 0;
   std::int64_t sum_x = 0;
   std::int64_t sum_y = 0;
@@ -627,7 +628,10 @@ struct LineSegmenter::Impl {
     }
     s.y0 = y0;
     s.last_row = last;
-    AppendInto(sl.earlier, gl.earlier);
+    if (!gl.earlier.empty()) {
+      AppendInto(sl.earlier, gl.earlier);
+      s.earlier_unsorted = true;
+    }
     if (keep_spans) {
       AppendInto(sl.spans, gl.spans);
       s.spans_unsorted = true;
@@ -760,7 +764,7 @@ struct LineSegmenter::Impl {
     }
     for (auto& e : s.cache) e = kNoHandle;
     s.cache_next = 0;
-    s.merged = s.dirty = s.spans_unsorted = false;
+    s.merged = s.dirty = s.spans_unsorted = s.earlier_unsorted = false;
     s.sample_row = -1;
     Lists& l = L(slot);
     l.adj.limit = kMinAdjacencyLimit;
@@ -972,14 +976,22 @@ struct LineSegmenter::Impl {
     seg.edges.assign(l.edges.begin(), l.edges.end());  // copy: the slot keeps its capacity
     // Every live neighbour learns this id; the list entries are roots (the
     // dirty pass of this row rewrote any that named merged labels).
+    // The adjacency list may name a neighbour more than once (it is compacted
+    // only when it grows), but those pushes of this id follow each other in
+    // the neighbour's list: comparing with its last entry removes them.
     for (const std::uint64_t h : l.adj) {
       const std::int32_t w = Resolve(h);
-      if (w >= 0 && w != slot) L(w).earlier.push_back(seg.id);
+      if (w >= 0 && w != slot) {
+        std::vector<std::int32_t>& e = L(w).earlier;
+        if (e.empty() || e.back() != seg.id) e.push_back(seg.id);
+      }
     }
-    // Ids arrive in increasing order (they are pushed as neighbours close);
-    // only a merge concatenates two lists, so sorting is rarely needed.
-    if (!std::is_sorted(l.earlier.begin(), l.earlier.end())) std::sort(l.earlier.begin(), l.earlier.end());
-    l.earlier.erase(std::unique(l.earlier.begin(), l.earlier.end()), l.earlier.end());
+    // Ids arrive in increasing order (they are pushed as neighbours close),
+    // without repeats; only a merge concatenates two lists.
+    if (s.earlier_unsorted) {
+      std::sort(l.earlier.begin(), l.earlier.end());
+      l.earlier.erase(std::unique(l.earlier.begin(), l.earlier.end()), l.earlier.end());
+    }
     seg.earlier_neighbours.assign(l.earlier.begin(), l.earlier.end());
     if (keep_spans) {
       if (s.spans_unsorted)
