@@ -119,6 +119,7 @@ struct RowRuns {
   int count = 0;
   std::vector<std::int32_t> bounds;
   std::vector<std::int32_t> label;
+  std::vector<std::int32_t> first_prev;  // Link: the first run of the previous row it overlaps
   std::vector<std::int64_t> sum[kMaxChannels];
   std::vector<std::int64_t> sum_sq[kMaxChannels];
 
@@ -126,13 +127,14 @@ struct RowRuns {
     const std::size_t w = static_cast<std::size_t>(width);
     bounds.assign(w + 1, 0);
     label.assign(w, 0);
+    first_prev.assign(w, 0);
     for (int c = 0; c < channels; ++c) {
       sum[c].assign(w, 0);
       sum_sq[c].assign(w, 0);
     }
   }
   std::size_t bytes() const {
-    std::size_t b = bounds.capacity() * sizeof(std::int32_t) + label.capacity() * sizeof(std::int32_t);
+    std::size_t b = (bounds.capacity() + label.capacity() + first_prev.capacity()) * sizeof(std::int32_t);
     for (int c = 0; c < kMaxChannels; ++c)
       b += (sum[c].capacity() + sum_sq[c].capacity()) * sizeof(std::int64_t);
     return b;
@@ -454,6 +456,7 @@ struct LineSegmenter::Impl {
   std::vector<std::int32_t> merged_slots;  // merged away in this row
   std::vector<std::int32_t> dirty_slots;   // adjacency lists to rewrite at the end of the row
   std::vector<std::int32_t> unlinked;      // this row's overlapping, not linked runs: (i, k) pairs
+  std::vector<std::int32_t> events;        // end of row: adjacency pairs to record
   int unlinked_count = 0;
   std::vector<EdgeSample> edge_scratch;
   std::vector<std::int32_t> sampled;  // end of row: (root, leftmost run) of the segments sampled in this row
@@ -489,6 +492,7 @@ struct LineSegmenter::Impl {
     // Overlapping pairs per row: at most m + pm - 1 sharing a column, plus
     // 2 per run for the diagonal ones of 8-connectivity: <= 4 width pairs.
     unlinked.assign(8 * static_cast<std::size_t>(width) + 2, 0);
+    if (opt.neighbours) events.assign(2 * (5 * static_cast<std::size_t>(width) + 1), 0);  // (m - 1) + unlinked pairs
     if (edges_on) {
       boundary.assign(static_cast<std::size_t>(width) + 1, 0.f);
       boundary_stamp.assign(static_cast<std::size_t>(width) + 1, 0);
@@ -785,6 +789,7 @@ struct LineSegmenter::Impl {
     const std::int32_t* const pb = prev.bounds.data();
     const std::int32_t* const plabel = prev.label.data();
     std::int32_t* const clabel = cur.label.data();
+    std::int32_t* const cfirst = cur.first_prev.data();
     std::int32_t* const unl = unlinked.data();  // (i, k) pairs
     int nu = 0;
     int j = 0;
@@ -794,6 +799,7 @@ struct LineSegmenter::Impl {
       std::int32_t root = -1;
       if (pm > 0) {
         while (pb[j + 1] <= lo) ++j;
+        cfirst[i] = j;
         for (int k = j; k < pm && pb[k] < hi; ++k) {
           // Linked or not is data-dependent: select, do not branch (a
           // merge, the rare case, branches).
@@ -902,20 +908,51 @@ struct LineSegmenter::Impl {
     }
     // 2. This row's adjacency, from final roots: horizontally consecutive
     //    runs, and overlapping runs of the previous row that did not link.
+    //    Most pairs were adjacent in the previous row already and are then
+    //    in both lists (recorded at the end of that row; a merge since then
+    //    carries the lists over and the dirty pass renames the entries): a
+    //    pair of labels that were consecutive runs there is known. That test
+    //    reads only the run tables; the other pairs are recorded in the slots.
     if (opt.neighbours) {
       Node* const nd = nodes.data();
       Lists* const ls = lists.data();
+      const int pm = prev.count;
+      const std::int32_t* const pl = prev.label.data();
+      const std::int32_t* const fk = cur.first_prev.data();
+      std::int32_t* const ev = events.data();  // (a, b) pairs to record; b may be a label merged in this row
+      int ne = 0;
+      // Was label a next to run k (label pl[k]) in the previous row, on its left (or right)?
+      const auto left_of = [pl](std::int32_t a, int k) -> unsigned {
+        return static_cast<unsigned>(k > 0) & static_cast<unsigned>(pl[k > 0 ? k - 1 : 0] == a);
+      };
+      const auto right_of = [pl, pm](std::int32_t a, int k) -> unsigned {
+        return static_cast<unsigned>(k + 1 < pm) & static_cast<unsigned>(pl[k + 1 < pm ? k + 1 : k] == a);
+      };
       for (int i = 1; i < m; ++i) {
         const std::int32_t a = clabel[i - 1], b = clabel[i];
-        if (AddAdjacency(nd, ls, a, b)) AdjacencyFull(a, b);
+        unsigned known = static_cast<unsigned>(a == b);
+        if (pm > 0) {
+          const int k = fk[i];  // the previous row's run at the boundary: a|b on its left or right side
+          known |= (left_of(a, k) & static_cast<unsigned>(pl[k] == b)) |
+                   (static_cast<unsigned>(pl[k] == a) & right_of(b, k));
+        }
+        ev[2 * ne] = a;
+        ev[2 * ne + 1] = b;
+        ne += static_cast<int>(known ^ 1u);
       }
       const std::int32_t* const unl = unlinked.data();
-      const std::int32_t* const plabel = prev.label.data();
       const int nu = unlinked_count;
       for (int u = 0; u < nu; ++u) {
-        std::int32_t b = plabel[unl[2 * u + 1]];
+        const int k = unl[2 * u + 1];
+        const std::int32_t a = clabel[unl[2 * u]], b = pl[k];
+        ev[2 * ne] = a;
+        ev[2 * ne + 1] = b;
+        ne += static_cast<int>((left_of(a, k) | right_of(a, k)) ^ 1u);
+      }
+      for (int e = 0; e < ne; ++e) {
+        const std::int32_t a = ev[2 * e];
+        std::int32_t b = ev[2 * e + 1];
         while (nd[b].parent != b) b = nd[b].parent;  // merged in this row (no compression: rare)
-        const std::int32_t a = clabel[unl[2 * u]];
         if (AddAdjacency(nd, ls, a, b)) AdjacencyFull(a, b);
       }
     }
@@ -1101,7 +1138,7 @@ struct LineSegmenter::Impl {
 
   std::size_t StateBytes() const {
     std::size_t b = filter.state_bytes() + cur.bytes() + prev.bytes() + step_ok.capacity() +
-                    unlinked.capacity() * sizeof(std::int32_t);
+                    (unlinked.capacity() + events.capacity()) * sizeof(std::int32_t);
     b += nodes.capacity() * sizeof(Node) + free_slots.capacity() * sizeof(std::int32_t);
     b += lists.capacity() * sizeof(Lists);
     b += boundary.capacity() * sizeof(float) + boundary_stamp.capacity() * sizeof(std::uint32_t) +
