@@ -31,12 +31,19 @@
 #include "segstereo/errors.hpp"
 #include "segstereo/line_filter.hpp"
 
+#if defined(__GNUC__) || defined(__clang__)
+#define SEGSTEREO_UNLIKELY(x) __builtin_expect(!!(x), 0)
+#else
+#define SEGSTEREO_UNLIKELY(x) (x)
+#endif
+
 namespace segstereo {
 
 namespace {
 
 constexpr int kMaxWidth = 1 << 23;  // keeps S_r * n_q and T * n_r * n_q inside int64 for uint16
 constexpr std::int32_t kClosed = std::numeric_limits<std::int32_t>::min();
+constexpr std::int32_t kClosing = kClosed + 1;  // end of row: on the list of segments to close
 constexpr std::uint64_t kNoHandle = ~std::uint64_t{0};
 constexpr std::uint32_t kMinAdjacencyLimit = 16;
 // Slots and the emitted segment keep span / id buffers of at most this many
@@ -107,9 +114,54 @@ struct AdjList {
   }
 };
 
+// Ids of adjacent segments that closed already: increasing (they arrive as
+// neighbours close) unless a merge concatenated two lists. Storage entry 0 is
+// a sentinel (-1, never an id), so "same as the last id" needs no emptiness
+// test, and there is always a spare entry, so an append writes first and then
+// keeps the entry or not without a branch.
+struct IdList {
+  std::vector<std::int32_t> buf = std::vector<std::int32_t>(8, -1);
+  std::uint32_t size = 0;
+  std::int32_t* data() { return buf.data() + 1; }
+  const std::int32_t* begin() const { return buf.data() + 1; }
+  const std::int32_t* end() const { return buf.data() + 1 + size; }
+  void clear() { size = 0; }
+  void Reserve(std::size_t n) {  // room for n entries, the spare one and the sentinel
+    if (buf.size() < n + 2) buf.resize(std::max(2 * buf.size(), n + 2), -1);
+  }
+  // Appends id unless it is the last entry.
+  void PushUnlessLast(std::int32_t id) {
+    if (size + 2 >= buf.size()) Reserve(size + 1);
+    std::int32_t* const d = data();
+    d[size] = id;
+    size += static_cast<std::uint32_t>(d[static_cast<std::ptrdiff_t>(size) - 1] != id);
+  }
+  void Append(IdList& other) {  // moves other's entries here
+    if (other.size > size) {
+      buf.swap(other.buf);
+      std::swap(size, other.size);
+    }
+    Reserve(static_cast<std::size_t>(size) + other.size);
+    std::copy(other.begin(), other.end(), data() + size);
+    size += other.size;
+    other.size = 0;
+  }
+  void SortUnique() {
+    std::int32_t* const d = data();
+    std::sort(d, d + size);
+    size = static_cast<std::uint32_t>(std::unique(d, d + size) - d);
+  }
+  void Trim(std::size_t keep) {  // drops a large buffer (memory O(width))
+    if (buf.capacity() > keep) {
+      std::vector<std::int32_t>(8, -1).swap(buf);
+      size = 0;
+    }
+  }
+};
+
 struct Lists {
   AdjList adj;
-  std::vector<std::int32_t> earlier;           // ids of adjacent segments already closed
+  IdList earlier;  // ids of adjacent segments already closed
   std::vector<EdgeSample> edges;
   std::vector<Span> spans;
 };
@@ -339,7 +391,8 @@ int AbsorbTransitions(const std::uint16_t* row, int count, RowRuns& runs) {
     std::int32_t dl = 0, dr = 0;
     for (int c = 0; c < C; ++c) {
       const std::int32_t v = p[c], l = p[c - C], r = p[c + C];
-      between &= static_cast<std::uint32_t>((v >= std::min(l, r)) & (v <= std::max(l, r)));
+      // min(l, r) <= v <= max(l, r), without the branches std::min/max compile to here.
+      between &= static_cast<std::uint32_t>(static_cast<std::int64_t>(v - l) * (v - r) <= 0);
       dl += std::abs(v - l);
       dr += std::abs(v - r);
     }
@@ -446,6 +499,7 @@ struct LineSegmenter::Impl {
   SegmentCallback callback;
   std::vector<Segment> queue;
   Segment emit;  // the segment being emitted (Close), reused
+  IdList earlier_sink;  // Close: pushes for neighbours that are gone
   bool finished = false;
   int rows_pushed = 0;
 
@@ -457,6 +511,7 @@ struct LineSegmenter::Impl {
   std::vector<std::int32_t> dirty_slots;   // adjacency lists to rewrite at the end of the row
   std::vector<std::int32_t> unlinked;      // this row's overlapping, not linked runs: (i, k) pairs
   std::vector<std::int32_t> events;        // end of row: adjacency pairs to record
+  std::vector<std::int32_t> closing;       // end of row: segments to close, in order
   int unlinked_count = 0;
   std::vector<EdgeSample> edge_scratch;
   std::vector<std::int32_t> sampled;  // end of row: (root, leftmost run) of the segments sampled in this row
@@ -493,6 +548,7 @@ struct LineSegmenter::Impl {
     // 2 per run for the diagonal ones of 8-connectivity: <= 4 width pairs.
     unlinked.assign(8 * static_cast<std::size_t>(width) + 2, 0);
     if (opt.neighbours) events.assign(2 * (5 * static_cast<std::size_t>(width) + 1), 0);  // (m - 1) + unlinked pairs
+    closing.assign(static_cast<std::size_t>(width), 0);
     if (edges_on) {
       boundary.assign(static_cast<std::size_t>(width) + 1, 0.f);
       boundary_stamp.assign(static_cast<std::size_t>(width) + 1, 0);
@@ -552,7 +608,7 @@ struct LineSegmenter::Impl {
     l.earlier.clear();
     l.edges.clear();
     l.spans.clear();
-    Trim(l.earlier);  // a merged-away slot may hold a large buffer
+    l.earlier.Trim(kKeptCapacity);  // a merged-away slot may hold a large buffer
     Trim(l.spans);
     free_slots.push_back(slot);
     --live;
@@ -632,8 +688,8 @@ struct LineSegmenter::Impl {
     }
     s.y0 = y0;
     s.last_row = last;
-    if (!gl.earlier.empty()) {
-      AppendInto(sl.earlier, gl.earlier);
+    if (gl.earlier.size > 0) {
+      sl.earlier.Append(gl.earlier);
       s.earlier_unsorted = true;
     }
     if (keep_spans) {
@@ -810,7 +866,7 @@ struct LineSegmenter::Impl {
           nu += ok ? 0 : 1;
           const std::int32_t first = -static_cast<std::int32_t>(ok & (root < 0));  // all ones or 0
           root = (r & first) | (root & ~first);
-          if (ok & (r != root)) root = Merge(root, r);
+          if (SEGSTEREO_UNLIKELY(static_cast<int>(ok) & static_cast<int>(r != root))) root = Merge(root, r);
         }
       }
       if (root < 0) root = StartSegment<C>(i, y);
@@ -975,10 +1031,23 @@ struct LineSegmenter::Impl {
       dirty_slots.clear();
     }
     // 4. Close the segments of the previous row that this row did not
-    //    continue, in the order of their leftmost run in that row.
-    for (int k = 0; k < prev.count; ++k) {
-      const std::int32_t r = Find(prev.label[static_cast<std::size_t>(k)]);
-      if (N(r).last_row == y - 1) Close(r);
+    //    continue, in the order of their leftmost run in that row. Gathered
+    //    first without a branch (continued or not is a coin toss in texture);
+    //    a gathered segment is marked so that its later runs skip it.
+    {
+      const int pm = prev.count;
+      const std::int32_t* const pl = prev.label.data();
+      std::int32_t* const cl = closing.data();
+      int nc = 0;
+      for (int k = 0; k < pm; ++k) {
+        const std::int32_t r = Find(pl[k]);
+        Node& n = N(r);
+        const bool close = n.last_row == y - 1;
+        cl[nc] = r;
+        nc += static_cast<int>(close);
+        n.last_row = close ? kClosing : n.last_row;
+      }
+      for (int u = 0; u < nc; ++u) Close(cl[u], y - 1);
     }
     // 5. Labels merged away in this row are referenced by nothing now.
     for (const std::int32_t g : merged_slots) FreeSlot(g);
@@ -990,13 +1059,13 @@ struct LineSegmenter::Impl {
   // here, and the next segment reuses them (no allocation per segment). A
   // callback that moves it away leaves empty vectors, and the next segment
   // allocates its vectors with their exact sizes.
-  void Close(std::int32_t slot) {
+  void Close(std::int32_t slot, std::int32_t y1) {
     Node& s = N(slot);
     Lists& l = L(slot);
     Segment& seg = emit;
     seg.id = next_id++;
     seg.y0 = s.y0;
-    seg.y1 = s.last_row;
+    seg.y1 = y1;
     seg.x_min = s.x_min;
     seg.x_max = s.x_max;
     seg.area = s.area;
@@ -1016,19 +1085,23 @@ struct LineSegmenter::Impl {
     // The adjacency list may name a neighbour more than once (it is compacted
     // only when it grows), but those pushes of this id follow each other in
     // the neighbour's list: comparing with its last entry removes them.
-    for (const std::uint64_t h : l.adj) {
-      const std::int32_t w = Resolve(h);
-      if (w >= 0 && w != slot) {
-        std::vector<std::int32_t>& e = L(w).earlier;
-        if (e.empty() || e.back() != seg.id) e.push_back(seg.id);
+    // Branch-free (live or stale is a coin toss): a stale handle's push goes
+    // to a scratch list.
+    {
+      Node* const nd = nodes.data();
+      Lists* const ls = lists.data();
+      const std::int32_t id = seg.id;
+      for (const std::uint64_t h : l.adj) {
+        const std::int32_t w = static_cast<std::int32_t>(h & 0xffffffffu);
+        const bool alive = (nd[w].gen == static_cast<std::uint32_t>(h >> 32)) & (w != slot);
+        IdList& e = alive ? ls[w].earlier : earlier_sink;
+        e.PushUnlessLast(id);
       }
+      earlier_sink.clear();
     }
     // Ids arrive in increasing order (they are pushed as neighbours close),
     // without repeats; only a merge concatenates two lists.
-    if (s.earlier_unsorted) {
-      std::sort(l.earlier.begin(), l.earlier.end());
-      l.earlier.erase(std::unique(l.earlier.begin(), l.earlier.end()), l.earlier.end());
-    }
+    if (s.earlier_unsorted) l.earlier.SortUnique();
     seg.earlier_neighbours.assign(l.earlier.begin(), l.earlier.end());
     if (keep_spans) {
       if (s.spans_unsorted)
@@ -1101,7 +1174,7 @@ struct LineSegmenter::Impl {
     // The virtual row below the image continues nothing.
     for (int k = 0; k < prev.count; ++k) {
       const std::int32_t r = Find(prev.label[static_cast<std::size_t>(k)]);
-      if (N(r).last_row != kClosed) Close(r);
+      if (N(r).last_row != kClosed) Close(r, N(r).last_row);
     }
     prev.count = 0;
     finished = true;
@@ -1138,13 +1211,13 @@ struct LineSegmenter::Impl {
 
   std::size_t StateBytes() const {
     std::size_t b = filter.state_bytes() + cur.bytes() + prev.bytes() + step_ok.capacity() +
-                    (unlinked.capacity() + events.capacity()) * sizeof(std::int32_t);
+                    (unlinked.capacity() + events.capacity() + closing.capacity()) * sizeof(std::int32_t);
     b += nodes.capacity() * sizeof(Node) + free_slots.capacity() * sizeof(std::int32_t);
     b += lists.capacity() * sizeof(Lists);
     b += boundary.capacity() * sizeof(float) + boundary_stamp.capacity() * sizeof(std::uint32_t) +
          boundary_needed.capacity() * sizeof(std::int32_t) + sampled.capacity() * sizeof(std::int32_t);
     for (const Lists& l : lists)
-      b += l.adj.buf.capacity() * sizeof(std::uint64_t) + l.earlier.capacity() * sizeof(std::int32_t) +
+      b += l.adj.buf.capacity() * sizeof(std::uint64_t) + l.earlier.buf.capacity() * sizeof(std::int32_t) +
            l.edges.capacity() * sizeof(EdgeSample) + l.spans.capacity() * sizeof(Span);
     b += emit.edges.capacity() * sizeof(EdgeSample) + emit.earlier_neighbours.capacity() * sizeof(std::int32_t) +
          emit.spans.capacity() * sizeof(Span);
