@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <string>
 #include <utility>
 
@@ -54,20 +55,20 @@ std::string Field(const char* name, const std::string& what) {
   return std::string("SegmenterOptions.") + name + " " + what;
 }
 
-// One label slot: a union-find node and the descriptor accumulators. Only
-// what is touched per run is here (160 bytes), so that more live slots fit
-// in the caches; the variable-size lists are in a parallel array (Lists).
-struct Node {
+// A label slot is two cache-line pairs: a Node (what Link, the samples and
+// the closing pass touch) and Lists (what the adjacency recording and the
+// closing of neighbours touch), in parallel arrays.
+//
+// Node: the union-find node and the descriptor accumulators, 128 bytes.
+struct alignas(128) Node {
+  // Line 0: touched for every run.
   std::int32_t parent = 0;
-  std::uint32_t gen = 1;
-  std::int64_t stamp = 0;  // creation order within the frame: merges keep the older label
-  std::int32_t y0 = 0;
   std::int32_t last_row = kClosed;  // last row with a run; kClosed when free
+  std::int32_t y0 = 0;
   std::int32_t x_min = 0;
   std::int32_t x_max = 0;
   std::int32_t run_count = 0;
   std::int32_t stride_log2 = 0;  // edge samples at rows y % (1 << stride_log2) == 0
-  std::int32_t right_run = 0;    // end of row: the run that ends the segment's sample row
   bool merged = false;           // merged away in this row; freed at its end
   bool dirty = false;            // adjacency list needs rewriting at the end of the row
   bool spans_unsorted = false;   // spans were concatenated by a merge
@@ -75,40 +76,46 @@ struct Node {
   std::int64_t area = 0;
   std::int64_t sum_x = 0;
   std::int64_t sum_y = 0;
-  std::int64_t sum[kMaxChannels] = {};
+  std::int64_t sum[kMaxChannels] = {};  // line 1 from sum[1]
   std::int64_t sum_sq[kMaxChannels] = {};
-  // Recently added adjacency partners: an event with one of them is already
-  // in both lists, so it is skipped without touching the lists.
-  std::uint64_t cache[4] = {kNoHandle, kNoHandle, kNoHandle, kNoHandle};
-  std::uint32_t cache_next = 0;
+  std::int64_t stamp = 0;        // creation order within the frame: merges keep the older label
+  std::int32_t right_run = 0;    // end of row: the run that ends the segment's sample row
   std::int32_t sample_row = -1;  // end of row: the row of the sample being made (its first run seen)
 };
-static_assert(sizeof(Node) == 160, "the hot part of a label slot: keep it small");
+static_assert(sizeof(Node) == 128, "two cache lines");
 
 // Handles of adjacent live labels (may repeat until compacted). Invariant:
-// size <= limit < buf.size(), so an insertion writes first and then keeps
-// the entry or not without a branch; reaching the limit compacts or grows
-// the list (rare). Sizes are 32-bit so that the 64-bit handle stores cannot
-// alias them (the compiler would reload them otherwise).
+// size <= limit < cap, so an insertion writes first and then keeps the entry
+// or not without a branch; reaching the limit compacts or grows the list
+// (rare). Sizes are 32-bit so that the 64-bit handle stores cannot alias
+// them (the compiler would reload them otherwise).
 struct AdjList {
-  std::vector<std::uint64_t> buf = std::vector<std::uint64_t>(kMinAdjacencyLimit + 1);
+  std::unique_ptr<std::uint64_t[]> buf{new std::uint64_t[kMinAdjacencyLimit + 1]};
   std::uint32_t size = 0;
   std::uint32_t limit = kMinAdjacencyLimit;
-  const std::uint64_t* begin() const { return buf.data(); }
-  const std::uint64_t* end() const { return buf.data() + size; }
+  std::uint32_t cap = kMinAdjacencyLimit + 1;  // entries in buf
+  const std::uint64_t* begin() const { return buf.get(); }
+  const std::uint64_t* end() const { return buf.get() + size; }
   void clear() { size = 0; }
   void Reserve(std::uint32_t n) {  // room for n entries and the spare one
     if (n >= limit) limit = n;
-    if (buf.size() <= limit) buf.resize(2 * static_cast<std::size_t>(limit) + 1);
+    if (cap <= limit) {
+      const std::uint32_t c = 2 * limit + 1;
+      std::unique_ptr<std::uint64_t[]> b(new std::uint64_t[c]);
+      std::copy(begin(), end(), b.get());
+      buf.swap(b);
+      cap = c;
+    }
   }
   void Append(AdjList& other) {  // moves other's entries here
     if (other.size > size) {
       buf.swap(other.buf);
       std::swap(size, other.size);
       std::swap(limit, other.limit);
+      std::swap(cap, other.cap);
     }
     Reserve(size + other.size);
-    std::copy(other.begin(), other.end(), buf.begin() + static_cast<std::ptrdiff_t>(size));
+    std::copy(other.begin(), other.end(), buf.get() + size);
     size += other.size;
     other.size = 0;
   }
@@ -120,18 +127,31 @@ struct AdjList {
 // test, and there is always a spare entry, so an append writes first and then
 // keeps the entry or not without a branch.
 struct IdList {
-  std::vector<std::int32_t> buf = std::vector<std::int32_t>(8, -1);
+  static constexpr std::uint32_t kInitial = 8;
+  std::unique_ptr<std::int32_t[]> buf{NewBuffer(kInitial)};
   std::uint32_t size = 0;
-  std::int32_t* data() { return buf.data() + 1; }
-  const std::int32_t* begin() const { return buf.data() + 1; }
-  const std::int32_t* end() const { return buf.data() + 1 + size; }
+  std::uint32_t cap = kInitial;  // entries in buf, the sentinel included
+  static std::int32_t* NewBuffer(std::uint32_t n) {
+    std::int32_t* b = new std::int32_t[n];
+    b[0] = -1;
+    return b;
+  }
+  std::int32_t* data() { return buf.get() + 1; }
+  const std::int32_t* begin() const { return buf.get() + 1; }
+  const std::int32_t* end() const { return buf.get() + 1 + size; }
   void clear() { size = 0; }
   void Reserve(std::size_t n) {  // room for n entries, the spare one and the sentinel
-    if (buf.size() < n + 2) buf.resize(std::max(2 * buf.size(), n + 2), -1);
+    if (cap < n + 2) {
+      const std::uint32_t c = static_cast<std::uint32_t>(std::max<std::size_t>(2 * cap, n + 2));
+      std::unique_ptr<std::int32_t[]> b(NewBuffer(c));
+      std::copy(begin(), end(), b.get() + 1);
+      buf.swap(b);
+      cap = c;
+    }
   }
   // Appends id unless it is the last entry.
   void PushUnlessLast(std::int32_t id) {
-    if (size + 2 >= buf.size()) Reserve(size + 1);
+    if (size + 2 >= cap) Reserve(size + 1);
     std::int32_t* const d = data();
     d[size] = id;
     size += static_cast<std::uint32_t>(d[static_cast<std::ptrdiff_t>(size) - 1] != id);
@@ -140,6 +160,7 @@ struct IdList {
     if (other.size > size) {
       buf.swap(other.buf);
       std::swap(size, other.size);
+      std::swap(cap, other.cap);
     }
     Reserve(static_cast<std::size_t>(size) + other.size);
     std::copy(other.begin(), other.end(), data() + size);
@@ -152,19 +173,29 @@ struct IdList {
     size = static_cast<std::uint32_t>(std::unique(d, d + size) - d);
   }
   void Trim(std::size_t keep) {  // drops a large buffer (memory O(width))
-    if (buf.capacity() > keep) {
-      std::vector<std::int32_t>(8, -1).swap(buf);
+    if (cap > keep) {
+      buf.reset(NewBuffer(kInitial));
+      cap = kInitial;
       size = 0;
     }
   }
 };
 
-struct Lists {
+// Lists: the slot's generation, the adjacency cache and the variable-size
+// lists, 128 bytes. Line 0 is all an adjacency event needs of a slot.
+struct alignas(128) Lists {
+  std::uint32_t gen = 1;  // bumped when the slot is freed: handles (slot, gen) to it go stale
+  std::uint32_t cache_next = 0;
+  // Recently added adjacency partners: an event with one of them is already
+  // in both lists, so it is skipped without touching the lists.
+  std::uint64_t cache[4] = {kNoHandle, kNoHandle, kNoHandle, kNoHandle};
   AdjList adj;
+  // Line 1.
   IdList earlier;  // ids of adjacent segments already closed
   std::vector<EdgeSample> edges;
   std::vector<Span> spans;
 };
+static_assert(sizeof(Lists) == 128, "two cache lines");
 
 // Runs of one row, structure of arrays. Run i covers [bounds[i], bounds[i+1]).
 struct RowRuns {
@@ -433,29 +464,27 @@ void AppendInto(V& dst, V& src) {
 // textured regions. Returns true when a list reached its limit (the caller
 // compacts it, rarely). A free function over raw arrays keeps the callers'
 // loops in registers.
-inline bool AddAdjacency(Node* nd, Lists* ls, std::int32_t a, std::int32_t b) {
-  Node& na = nd[a];
-  Node& nb = nd[b];
-  const std::uint64_t hb = (static_cast<std::uint64_t>(nb.gen) << 32) | static_cast<std::uint32_t>(b);
-  const std::uint64_t ha = (static_cast<std::uint64_t>(na.gen) << 32) | static_cast<std::uint32_t>(a);
+inline bool AddAdjacency(Lists* ls, std::int32_t a, std::int32_t b) {
+  Lists& la = ls[a];
+  Lists& lb = ls[b];
+  const std::uint64_t hb = (static_cast<std::uint64_t>(lb.gen) << 32) | static_cast<std::uint32_t>(b);
+  const std::uint64_t ha = (static_cast<std::uint64_t>(la.gen) << 32) | static_cast<std::uint32_t>(a);
   const bool known =
-      (a == b) | (na.cache[0] == hb) | (na.cache[1] == hb) | (na.cache[2] == hb) | (na.cache[3] == hb);
+      (a == b) | (la.cache[0] == hb) | (la.cache[1] == hb) | (la.cache[2] == hb) | (la.cache[3] == hb);
   const std::uint32_t add = 1u - static_cast<std::uint32_t>(known);
   const std::uint64_t mask = 0 - static_cast<std::uint64_t>(add);
-  AdjList& la = ls[a].adj;
-  AdjList& lb = ls[b].adj;
-  const std::uint32_t sa = la.size, sb = lb.size;
-  la.buf[sa] = hb;  // a == b: the same list and entry, not kept
-  lb.buf[sb] = ha;
-  la.size = sa + add;
-  lb.size = sb + add;
-  std::uint64_t& ca = na.cache[na.cache_next & 3u];
+  const std::uint32_t sa = la.adj.size, sb = lb.adj.size;
+  la.adj.buf[sa] = hb;  // a == b: the same list and entry, not kept
+  lb.adj.buf[sb] = ha;
+  la.adj.size = sa + add;
+  lb.adj.size = sb + add;
+  std::uint64_t& ca = la.cache[la.cache_next & 3u];
   ca = (ca & ~mask) | (hb & mask);
-  na.cache_next += add;
-  std::uint64_t& cb = nb.cache[nb.cache_next & 3u];
+  la.cache_next += add;
+  std::uint64_t& cb = lb.cache[lb.cache_next & 3u];
   cb = (cb & ~mask) | (ha & mask);
-  nb.cache_next += add;
-  return (la.size >= la.limit) | (lb.size >= lb.limit);
+  lb.cache_next += add;
+  return (la.adj.size >= la.adj.limit) | (lb.adj.size >= lb.adj.limit);
 }
 
 }  // namespace
@@ -578,13 +607,13 @@ struct LineSegmenter::Impl {
   // ---- labels ----
 
   std::uint64_t Handle(std::int32_t slot) const {
-    return (static_cast<std::uint64_t>(nodes[static_cast<std::size_t>(slot)].gen) << 32) |
+    return (static_cast<std::uint64_t>(lists[static_cast<std::size_t>(slot)].gen) << 32) |
            static_cast<std::uint32_t>(slot);
   }
   // The slot a handle names, or -1 if that label has been freed since.
   std::int32_t Resolve(std::uint64_t h) const {
     const std::int32_t slot = static_cast<std::int32_t>(h & 0xffffffffu);
-    return nodes[static_cast<std::size_t>(slot)].gen == static_cast<std::uint32_t>(h >> 32) ? slot : -1;
+    return lists[static_cast<std::size_t>(slot)].gen == static_cast<std::uint32_t>(h >> 32) ? slot : -1;
   }
   Node& N(std::int32_t slot) { return nodes[static_cast<std::size_t>(slot)]; }
   Lists& L(std::int32_t slot) { return lists[static_cast<std::size_t>(slot)]; }
@@ -600,10 +629,10 @@ struct LineSegmenter::Impl {
 
   void FreeSlot(std::int32_t slot) {
     Node& s = N(slot);
-    ++s.gen;  // invalidates every handle to it
     s.last_row = kClosed;
     s.merged = false;
     Lists& l = L(slot);
+    ++l.gen;  // invalidates every handle to it
     l.adj.clear();
     l.earlier.clear();
     l.edges.clear();
@@ -760,7 +789,7 @@ struct LineSegmenter::Impl {
   // merged labels to their root, sorts and removes repeats.
   void Compact(std::int32_t a) {
     AdjList& v = L(a).adj;
-    std::uint64_t* h = v.buf.data();
+    std::uint64_t* h = v.buf.get();
     std::uint32_t out = 0;
     for (std::uint32_t i = 0; i < v.size; ++i) {
       const std::int32_t slot = Resolve(h[i]);
@@ -822,11 +851,11 @@ struct LineSegmenter::Impl {
       s.sum[c] = cur.sum[c][static_cast<std::size_t>(i)];
       s.sum_sq[c] = cur.sum_sq[c][static_cast<std::size_t>(i)];
     }
-    for (auto& e : s.cache) e = kNoHandle;
-    s.cache_next = 0;
     s.merged = s.dirty = s.spans_unsorted = s.earlier_unsorted = false;
     s.sample_row = -1;
     Lists& l = L(slot);
+    for (auto& e : l.cache) e = kNoHandle;
+    l.cache_next = 0;
     l.adj.limit = kMinAdjacencyLimit;
     if (keep_spans) l.spans.push_back(Span{y, x0, x1});
     ++live;
@@ -1009,7 +1038,7 @@ struct LineSegmenter::Impl {
         const std::int32_t a = ev[2 * e];
         std::int32_t b = ev[2 * e + 1];
         while (nd[b].parent != b) b = nd[b].parent;  // merged in this row (no compression: rare)
-        if (AddAdjacency(nd, ls, a, b)) AdjacencyFull(a, b);
+        if (AddAdjacency(ls, a, b)) AdjacencyFull(a, b);
       }
     }
     // 3. Rewrite the adjacency lists that name labels merged in this row.
@@ -1088,12 +1117,11 @@ struct LineSegmenter::Impl {
     // Branch-free (live or stale is a coin toss): a stale handle's push goes
     // to a scratch list.
     {
-      Node* const nd = nodes.data();
       Lists* const ls = lists.data();
       const std::int32_t id = seg.id;
       for (const std::uint64_t h : l.adj) {
         const std::int32_t w = static_cast<std::int32_t>(h & 0xffffffffu);
-        const bool alive = (nd[w].gen == static_cast<std::uint32_t>(h >> 32)) & (w != slot);
+        const bool alive = (ls[w].gen == static_cast<std::uint32_t>(h >> 32)) & (w != slot);
         IdList& e = alive ? ls[w].earlier : earlier_sink;
         e.PushUnlessLast(id);
       }
@@ -1191,10 +1219,10 @@ struct LineSegmenter::Impl {
     free_slots.clear();
     for (std::size_t i = nodes.size(); i-- > 0;) {
       Node& s = nodes[i];
-      ++s.gen;
       s.last_row = kClosed;
       s.merged = s.dirty = false;
       Lists& l = lists[i];
+      ++l.gen;
       l.adj.clear();
       l.earlier.clear();
       l.edges.clear();
@@ -1217,7 +1245,7 @@ struct LineSegmenter::Impl {
     b += boundary.capacity() * sizeof(float) + boundary_stamp.capacity() * sizeof(std::uint32_t) +
          boundary_needed.capacity() * sizeof(std::int32_t) + sampled.capacity() * sizeof(std::int32_t);
     for (const Lists& l : lists)
-      b += l.adj.buf.capacity() * sizeof(std::uint64_t) + l.earlier.buf.capacity() * sizeof(std::int32_t) +
+      b += l.adj.cap * sizeof(std::uint64_t) + l.earlier.cap * sizeof(std::int32_t) +
            l.edges.capacity() * sizeof(EdgeSample) + l.spans.capacity() * sizeof(Span);
     b += emit.edges.capacity() * sizeof(EdgeSample) + emit.earlier_neighbours.capacity() * sizeof(std::int32_t) +
          emit.spans.capacity() * sizeof(Span);
