@@ -863,8 +863,65 @@ struct LineSegmenter::Impl {
     return slot;
   }
 
+  // 4-connectivity (and a previous row): the overlapping pairs (i, k) of the
+  // two rows in one walk without data-dependent branches. The runs of a row
+  // partition it, so the pair after (i, k) is (i+1, k), (i, k+1) or
+  // (i+1, k+1) as run i ends before, after or with run k; the walk visits the
+  // pairs in the order of Link's loops. Each run's root so far is kept in
+  // clabel; the segments are started or continued after the walk (a merge
+  // during the walk may make a run's root a merged-away label: Find).
+  template <int C>
+  void Link4(int y) {
+    const int m = cur.count;
+    const std::int32_t* const cb = cur.bounds.data();
+    const std::int32_t* const pb = prev.bounds.data();
+    const std::int32_t* const plabel = prev.label.data();
+    std::int32_t* const clabel = cur.label.data();
+    std::int32_t* const cfirst = cur.first_prev.data();
+    std::int32_t* const unl = unlinked.data();  // (i, k) pairs
+    int nu = 0;
+    int i = 0, k = 0;
+    std::int32_t root = -1;  // of run i so far
+    std::int32_t first = 0;  // the first run of the previous row that run i overlaps
+    std::int32_t new_run = -1;  // all ones at the first pair of run i
+    while (i < m) {  // the last pair (m-1, pm-1) advances both
+      const bool ok = LinkOk<C>(i, k);
+      const std::int32_t r = Find(plabel[k]);
+      unl[2 * nu] = i;
+      unl[2 * nu + 1] = k;
+      nu += ok ? 0 : 1;
+      const std::int32_t sel = -static_cast<std::int32_t>(ok & (root < 0));  // all ones or 0
+      root = (r & sel) | (root & ~sel);
+      if (SEGSTEREO_UNLIKELY(static_cast<int>(ok) & static_cast<int>(r != root))) root = Merge(root, r);
+      first = (k & new_run) | (first & ~new_run);
+      clabel[i] = root;
+      cfirst[i] = first;
+      const std::int32_t a = cb[i + 1], b = pb[k + 1];
+      const std::int32_t adv_i = -static_cast<std::int32_t>(a <= b);
+      i -= adv_i;
+      k += static_cast<int>(b <= a);
+      root |= adv_i;  // -1 for the next run
+      new_run = adv_i;
+    }
+    unlinked_count = nu;
+    for (i = 0; i < m; ++i) {
+      std::int32_t rt = clabel[i];
+      if (rt < 0) {
+        rt = StartSegment<C>(i, y);
+      } else {
+        rt = Find(rt);
+        Attach<C>(rt, i, y);
+      }
+      clabel[i] = rt;
+    }
+  }
+
   template <int C>
   void Link(int y) {
+    if (ext == 0 && prev.count > 0) {
+      Link4<C>(y);
+      return;
+    }
     // Scalars the loop needs are copied to locals: stores into slots (int32
     // and int64 fields) could otherwise alias members and force reloads.
     const int m = cur.count;
