@@ -359,7 +359,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--sizes", type=float, nargs="+", default=None, help="megapixel sizes of the scaling runs")
     ap.add_argument("--real-scene", default="middlebury2014_Q/Adirondack",
                     help="the real pair resized for the scaling runs (relative to --data)")
-    ap.add_argument("--matching-scene", default="Teddy",
+    ap.add_argument("--matching-scene", default="Adirondack",
                     help="Middlebury 2014 scene for the matching-stage section (needs Q and H)")
     ap.add_argument("--skip-accuracy", action="store_true", help="leave section 1 out (for quick experiments)")
     ap.add_argument("--json", default=None, help="also write the raw measurements here")

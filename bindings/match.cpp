@@ -85,6 +85,8 @@ void BindMatch(py::module_& m) {
   py::class_<PlaneSelectorOptions>(m, "PlaneSelectorOptions", "Plane selection on the segment graph (plane_selector.hpp).")
       .def(py::init<>())
       .def_readwrite("select_samples", &PlaneSelectorOptions::samples)
+      .def_readwrite("sample_area", &PlaneSelectorOptions::sample_area)
+      .def_readwrite("max_samples", &PlaneSelectorOptions::max_samples)
       .def_readwrite("select_passes", &PlaneSelectorOptions::passes)
       .def_readwrite("select_pattern", &PlaneSelectorOptions::pattern)
       .def_readwrite("keep_ratio", &PlaneSelectorOptions::keep_ratio)

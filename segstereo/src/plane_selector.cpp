@@ -12,6 +12,8 @@ namespace segstereo {
 
 void PlaneSelectorOptions::Check() const {
   if (samples < 1) throw InvalidArgument("PlaneSelectorOptions.samples must be >= 1");
+  if (max_samples < 1) throw InvalidArgument("PlaneSelectorOptions.max_samples must be >= 1");
+  if (sample_area < 0) throw InvalidArgument("PlaneSelectorOptions.sample_area must be >= 0");
   if (passes < 0) throw InvalidArgument("PlaneSelectorOptions.passes must be >= 0");
   if (!(keep_ratio > 0 && keep_ratio <= 1)) throw InvalidArgument("PlaneSelectorOptions.keep_ratio must be in (0, 1]");
   if (!(outside_cost >= 0 && outside_cost <= 1))
@@ -84,7 +86,11 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
   std::vector<Sample> samples;
   for (std::size_t i = 0; i < n; ++i) {
     const std::int64_t area = units[i].area;
-    const std::int64_t m = std::min<std::int64_t>(o.samples, area);
+    // A larger unit gets more samples (a wrong plane on it costs more
+    // pixels, and a cost estimated from few samples of a big region is
+    // noisy): one per `sample_area` pixels, between `samples` and `max_samples`.
+    const std::int64_t want = o.sample_area > 0 ? area / o.sample_area : 0;
+    const std::int64_t m = std::min<std::int64_t>(std::clamp<std::int64_t>(want, o.samples, std::max(o.samples, o.max_samples)), area);
     std::int64_t k = 0, seen = 0;
     std::int64_t next = m > 0 ? area / (2 * m) : 0;
     auto take = [&](const Segment& s) {

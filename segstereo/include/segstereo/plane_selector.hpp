@@ -22,6 +22,10 @@ struct PlaneSelectorOptions {
   // Pixels sampled per segment (evenly through its spans); all of a smaller
   // segment's pixels are used. >= 1.
   int samples = 64;
+  // Larger units get one sample per sample_area pixels, up to max_samples
+  // (sample_area 0: every unit gets `samples`). >= 0, >= 1.
+  std::int64_t sample_area = 128;
+  int max_samples = 512;
   // Forward + backward sweeps over the segments. >= 0 (0 = off).
   int passes = 2;
   // Census pattern of the photo-consistency cost (census.hpp names, at most 32 comparisons).
