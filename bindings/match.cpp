@@ -40,6 +40,12 @@ py::dict StatsDict(const MatcherStats& s) {
   d["pairs_evaluated"] = s.pairs_evaluated;
   d["min_segment_area"] = s.min_segment_area;
   d["refined_pixels"] = s.refined_pixels;
+  d["sampled_rows"] = s.sampled_rows;
+  d["left_edges"] = s.left_edges;
+  d["right_edges"] = s.right_edges;
+  d["plane_points"] = s.plane_points;
+  d["graph_edges"] = s.graph_edges;
+  d["selection_evaluations"] = s.selection_evaluations;
   return d;
 }
 

@@ -278,6 +278,10 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     ScanlineStats sst;
     const auto edge_matches = MatchScanlines(lrows, rrows, sco, &sst);
     support = FitSegmentPlanes(lrows, edge_matches, nu, o.segment_planes, o.plane);
+    result.stats.sampled_rows = sst.rows;
+    result.stats.left_edges = sst.left_edges;
+    result.stats.right_edges = sst.right_edges;
+    result.stats.plane_points = static_cast<std::int64_t>(support.point_data.size());
     up.planes = support.planes;
     up.reliable = support.reliable;
     mstats.pairs_evaluated = sst.cells;
@@ -312,13 +316,16 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   SegmentGraphOptions go = o.graph;
   go.intensity_scale = iscale;
   SegmentGraph graph(lg.groups, go);
+  result.stats.graph_edges = graph.edge_count();
   FillResult fill = FillPlanes(graph, lg.groups, up.planes, up.reliable, go);
   const auto t4 = Clock::now();
   if (o.selection.passes > 0) {
     PlaneSelectorOptions pso = o.selection;
     pso.min_disparity = o.min_disparity;
     pso.max_disparity = std::isfinite(o.max_disparity) ? o.max_disparity : 1e30;
-    SelectPlanes(left, right, ls, &lg, graph, up.reliable, pso, &fill.planes);
+    PlaneSelectorStats pst;
+    SelectPlanes(left, right, ls, &lg, graph, up.reliable, pso, &fill.planes, &pst);
+    result.stats.selection_evaluations = pst.evaluations;
   }
   if (scanline && o.smoothing.passes > 0) SmoothPlanes(lg.groups, graph, support, o.smoothing, o.plane, &fill.planes);
   const auto t5 = Clock::now();

@@ -134,6 +134,15 @@ struct MatcherStats {
   std::int64_t pairs_evaluated = 0;
   std::int64_t min_segment_area = 0;  // the area threshold used
   std::int64_t refined_pixels = 0;    // pixels the refiner moved off their plane
+  // Work counts of the correspondence (the hardware model's cost model,
+  // hdl_model/workload.hpp): kScanline sampled rows and their edges after
+  // grouping and short-run absorption, plane-fit points, adjacencies of the
+  // unit graph, plane-selection (unit, candidate) evaluations.
+  std::int64_t sampled_rows = 0;
+  std::int64_t left_edges = 0, right_edges = 0;
+  std::int64_t plane_points = 0;
+  std::int64_t graph_edges = 0;
+  std::int64_t selection_evaluations = 0;
 };
 
 struct MatchResult {
