@@ -22,7 +22,10 @@ python_add_library(_core MODULE WITH_SOABI
 target_link_libraries(_core PRIVATE segstereo::segstereo pybind11::headers)
 target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 if(TARGET segstereo_hdl)
+  # The hardware model (segstereo.hw) when SEGSTEREO_BUILD_HDL is on.
+  target_sources(_core PRIVATE hw.cpp)
   target_link_libraries(_core PRIVATE segstereo_hdl)
+  target_compile_definitions(_core PRIVATE SEGSTEREO_HAVE_HDL=1)
 endif()
 
 if(SKBUILD)

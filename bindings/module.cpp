@@ -13,6 +13,9 @@ void BindSegment(py::module_& m);
 void BindMatch(py::module_& m);
 void BindSynth(py::module_& m);
 void BindResize(py::module_& m);
+#ifdef SEGSTEREO_HAVE_HDL
+void BindHw(py::module_& m);
+#endif
 }  // namespace segstereo::py_bind
 
 PYBIND11_MODULE(_core, m) {
@@ -25,4 +28,7 @@ PYBIND11_MODULE(_core, m) {
   segstereo::py_bind::BindMatch(m);
   segstereo::py_bind::BindSynth(m);
   segstereo::py_bind::BindResize(m);
+#ifdef SEGSTEREO_HAVE_HDL
+  segstereo::py_bind::BindHw(m);  // after BindSegment: HwOptions holds SegmenterOptions
+#endif
 }

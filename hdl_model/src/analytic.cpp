@@ -19,16 +19,32 @@ struct Law {
   double exponent;  // power of width / 1000 or of megapixels
   double At(double x) const { return at_1000 * std::pow(x, exponent); }
 };
-constexpr Law kRawRunsPerRow{110.0, 0.62};
-constexpr Law kRunsPerRow{62.0, 0.62};
-constexpr Law kSegmentsPerView{42000.0, 0.45};
-constexpr double kPairsPerRun = 1.75;
-constexpr double kMergesPerRun = 0.02;
-constexpr double kHopsPerRun = 0.01;
-constexpr double kMatchableFraction = 0.22;   // of the segments
-constexpr double kClosesAtEndPerRun = 0.8;    // of the last row's runs
-constexpr double kDpEdgesPerRun = 0.55;       // left DP edges per run of a sampled row (short-run absorption)
-constexpr double kCellsPerEdge = 24.0;        // model DP cells per left edge (candidate windows)
+constexpr Law kRawRunsPerRow{171.0, 0.32};
+constexpr Law kRunsPerRow{79.0, 0.34};
+constexpr Law kSegmentsPerView{37400.0, 0.54};
+constexpr Law kMatchable{5500.0, -0.05};
+constexpr Law kDpEdgesPerRow{74.0, 0.21};
+constexpr double kPairsPerRun = 1.53;
+constexpr double kMergesPerRun = 0.0033;
+constexpr double kHopsPerRun = 0.0036;
+constexpr double kClosesAtEndPerRun = 0.6;    // of the last row's runs
+constexpr double kCellsPerEdge = 26.4;        // model DP cells per left edge (candidate windows)
+constexpr double kTextureRunDensity = 0.35;   // run starts per pixel where runs cluster (beat model)
+
+// Cycles of a stage that takes a beat per clock but only one run per clock
+// (the run detector's output port; the painter's run fetch): a beat holding
+// k run boundaries takes max(1, k) clocks. Runs cluster in texture: a
+// fraction f of the beats is textured, where a pixel starts a run with
+// probability rho, the rest holds none (f = lambda / (ppc rho), capped at 1).
+// rho <= 0: spread evenly (f = 1; the painter, whose fetch runs ahead of its
+// output and so smooths the clusters out).
+double BeatCycles(double runs_per_row, double beats, int ppc, double rho) {
+  const double lam = std::min<double>(ppc, runs_per_row / beats);
+  if (lam <= 0) return beats;
+  const double f = rho > 0 ? std::min(1.0, lam / (ppc * rho)) : 1.0;
+  const double q = lam / (ppc * f);
+  return beats * (f * (ppc * q + std::pow(1 - q, ppc)) + (1 - f));
+}
 
 std::int64_t Ceil(double v) { return static_cast<std::int64_t>(std::ceil(v - 1e-9)); }
 
@@ -44,11 +60,13 @@ SceneStats DefaultSceneStats(const HwOptions& o, int width, int height) {
   s.merges_per_row = kMergesPerRun * s.runs_per_row;
   s.hops_per_run = kHopsPerRun;
   s.segments = std::max(1.0, kSegmentsPerView.At(mp) * grey);
-  s.matchable = std::max(1.0, kMatchableFraction * s.segments);
+  s.matchable = std::clamp(kMatchable.At(mp), 1.0, s.segments);
   const int min_len = std::max(1, static_cast<int>(std::lround(o.min_run_fraction * width)));
-  s.dp_left_edges_per_row = std::min(kDpEdgesPerRun * s.runs_per_row, static_cast<double>(width) / min_len);
+  s.dp_left_edges_per_row =
+      std::min({kDpEdgesPerRow.At(w), s.runs_per_row, static_cast<double>(width) / min_len});
   s.dp_cells_per_row = s.dp_left_edges_per_row * std::min<double>(kCellsPerEdge, o.candidates);
   s.closes_at_end = kClosesAtEndPerRun * s.runs_per_row;
+  s.texture_run_density = kTextureRunDensity;
   return s;
 }
 
@@ -68,6 +86,7 @@ SceneStats CompleteSceneStats(const SceneStats& g, const HwOptions& o, int width
   fill(s.dp_left_edges_per_row, d.dp_left_edges_per_row);
   fill(s.dp_cells_per_row, d.dp_cells_per_row);
   fill(s.closes_at_end, d.closes_at_end);
+  fill(s.texture_run_density, d.texture_run_density);
   return s;
 }
 
@@ -86,7 +105,7 @@ SceneStats SceneStatsFromReport(const HwReport& r) {
     s.dp_left_edges_per_row = static_cast<double>(r.dp_left_edges) / static_cast<double>(r.sampled_rows);
     s.dp_cells_per_row = static_cast<double>(r.dp_model_cells) / static_cast<double>(r.sampled_rows);
   }
-  s.closes_at_end = s.runs_per_row * kClosesAtEndPerRun;
+  s.closes_at_end = static_cast<double>(r.left.closes_at_end);
   return s;
 }
 
@@ -129,16 +148,17 @@ HwReport Estimate(int width, int height, int in_channels, int sample_bits, const
   const double m_raw = s.raw_runs_per_row, m = s.runs_per_row;
   const double rows_out = std::max(0.0, H - r);
   const double filter = r == 0 ? H * B : H * B + rows_out * h + (H - rows_out) * B;
-  const double lam = std::min(P, (m_raw - 1) / B);  // run closures per beat inside a row
-  const double p0 = std::pow(1 - lam / P, P);       // a beat closes no run
-  const double detector = H * (B * (lam + p0) + (1 - p0));
+  const double detector = H * BeatCycles(m_raw, B, o.ppc, s.texture_run_density);
   const double absorber = H * (m_raw + (o.segmenter.absorb_transitions && m_raw >= 2 ? 1 : 0));
   const double link_row = m * std::max(1.0, s.pairs_per_run) + m * s.hops_per_run + s.merges_per_row * o.merge_cycles;
   const double job_row = 2 * m + s.merges_per_row;
   const double linker_busy = m + (H - 1) * link_row;
+  // The linker waits for the end-of-row job when rows come faster than it
+  // finishes them: rows come at the slowest upstream stage's rate.
   double linker = linker_busy;
   const double row_bound = o.overlap_end_of_row ? std::max(link_row, job_row) + 1 : link_row + job_row + 1;
-  if (row_bound > static_cast<double>(lt.line_cycles)) linker = std::max(linker_busy, H * row_bound);
+  const double upstream_row = std::max({static_cast<double>(lt.line_cycles), filter / H, detector / H, absorber / H});
+  if (row_bound > upstream_row) linker = std::max(linker_busy, H * row_bound);
   const double closer = H * job_row;
   const double writer = s.segments * beats_per_desc;
   const std::int64_t n_sampled = [&] {
@@ -166,7 +186,8 @@ HwReport Estimate(int width, int height, int in_channels, int sample_bits, const
                                      (cells_row * o.cpu_cycles_per_cell + 2 * s.dp_left_edges_per_row * o.cpu_cycles_per_edge);
   const double job_cpu = SegmentWorkCycles(w, o);
   const double proc = (dp_cpu + job_cpu) * o.clock_hz / cpu_eff;
-  const double painter = o.paint_output ? H * (std::max(B, m) + 1 + o.paint_row_overhead) : 0;
+  const double painter =
+      o.paint_output ? H * (BeatCycles(m, B, o.ppc, 0.0) + 1 + o.paint_row_overhead) : 0;
 
   auto stage = [&](const std::string& name, double cycles, const char* clock = "fabric") {
     StageReport st;

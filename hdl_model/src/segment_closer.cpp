@@ -99,6 +99,7 @@ void SegmentCloser::Start() {
     }
     st_.prev.Clear(-1);
     if (steps_.empty()) AddStep(1, -1);
+    closes_at_end_ = closes;
   }
   peak_closes_ = std::max(peak_closes_, closes);
   active_ = true;

@@ -151,6 +151,7 @@ ViewStats Stats(const ViewPipeline& v) {
   s.peak_live_labels = v.st.labels.peak_live();
   s.label_slots_used = v.st.labels.slots_used();
   s.peak_closes_per_row = v.closer.peak_closes_per_row();
+  s.closes_at_end = v.closer.closes_at_end();
   return s;
 }
 

@@ -28,6 +28,9 @@ struct SceneStats {
   double dp_left_edges_per_row = 0;   // edges of a sampled row (the model's count)
   double dp_cells_per_row = 0;        // DP cells of a sampled row pair (the model's count)
   double closes_at_end = 0;           // segments still open after the last row
+  // Runs cluster in texture: where they do, a pixel starts a run with this
+  // probability (the beat-level cost of the run detector and the painter).
+  double texture_run_density = 0;
 };
 
 // The default statistics for a frame: laws in the width and the pixel count

@@ -47,6 +47,7 @@ struct ViewStats {
   int peak_live_labels = 0;
   int label_slots_used = 0;          // slots ever allocated (== SegmenterStats::label_table_size)
   int peak_closes_per_row = 0;
+  std::int64_t closes_at_end = 0;    // segments the final job closed (open after the last row)
 };
 
 struct HwReport {

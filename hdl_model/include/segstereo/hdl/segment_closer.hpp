@@ -40,6 +40,7 @@ class SegmentCloser {
   std::int64_t segments() const { return segments_; }
   std::int64_t small_segments() const { return small_; }
   int peak_closes_per_row() const { return peak_closes_; }
+  std::int64_t closes_at_end() const { return closes_at_end_; }
 
   StageCounters counters;
 
@@ -62,6 +63,7 @@ class SegmentCloser {
   std::vector<Segment> segs_;
   std::int64_t segments_ = 0, small_ = 0;
   int peak_closes_ = 0;
+  std::int64_t closes_at_end_ = 0;
 };
 
 }  // namespace segstereo::hdl
