@@ -45,3 +45,11 @@ target_link_libraries(test_sgbm PRIVATE ${OpenCV_LIBS})
 target_include_directories(test_sgbm SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 segstereo_add_test(test_synth cpp/test_synth.cpp)
 segstereo_add_test(test_resize cpp/test_resize.cpp)
+
+# The hardware model (hdl_model/, issue 5).
+if(TARGET segstereo_hdl)
+  foreach(_t test_hw_stream test_hw_timing test_hw_memory test_hw_options)
+    segstereo_add_test(${_t} cpp/${_t}.cpp)
+    target_link_libraries(${_t} PRIVATE segstereo_hdl)
+  endforeach()
+endif()

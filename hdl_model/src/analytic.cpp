@@ -226,20 +226,30 @@ HwReport Estimate(int width, int height, int in_channels, int sample_bits, const
   rep.fps = o.clock_hz / static_cast<double>(rep.cycles_per_frame);
   rep.keeps_up = lt.input_rate_ok && rep.cycles_per_frame == lt.frame_cycles;
 
-  // Latency: the front end drains after the last pixel (filter border and
-  // flush, the last rows through the pipeline, the final closing and its
-  // descriptor writes); the last sampled row's DP; then the processor.
+  // Latency: the front end drains after the last pixel: the filter's right
+  // border and flush rows (the last rows leave it then; the linker keeps up
+  // with them as they stream), the last row's end-of-row job, the final job
+  // and its descriptor writes. When a front-end stage is slower than the
+  // sensor the input FIFO is full at the frame's end (the sensor was held):
+  // its beats are still to be processed at that stage's rate. Then the last
+  // sampled row's DP, then the processor.
   const double pipeline = 6;  // FIFO and stage registers between the sensor and the linker
   const double flush = r == 0 ? 0.0 : h + r * B;
-  const double drain =
-      pipeline + flush + link_row + job_row + std::max(m, s.closes_at_end * beats_per_desc) + beats_per_desc;
+  double drain = pipeline + flush + job_row + std::max(m, s.closes_at_end * beats_per_desc) + beats_per_desc;
+  // (The filter's flush rows come after the last pixel: not a backlog.)
+  const double front_worst = std::max({filter - (H - rows_out) * B * (r > 0 ? 1 : 0), detector, absorber, linker,
+                                       closer, writer});
+  if (front_worst > static_cast<double>(lt.frame_cycles)) drain += o.input_fifo_depth * front_worst / (H * B);
   double dp_end = 0;
   if (n_sampled > 0) {
     const std::vector<bool> v = SampledRows(height, o.sampled_rows);
     int last = height - 1;
     while (last > 0 && !v[static_cast<std::size_t>(last)]) --last;
     const double line = static_cast<double>(lt.line_cycles);
-    const double captured = -(H - 1 - last) * line + pipeline + link_row;
+    // The filter completes row y r rows later, or in its flush.
+    const double out_row = last + r <= height - 1 ? (last + r - (H - 1)) * line + h + 1
+                                                  : h + 1 + (last - (H - r) + 1) * B;
+    const double captured = out_row + pipeline + 1;
     const double row_time = fabric ? dp_row : (cells_row * o.cpu_cycles_per_cell) * o.clock_hz / cpu_eff;
     const double backlog = std::max(0.0, (fabric ? dp : dp_cpu * o.clock_hz / cpu_eff) - H * line);
     dp_end = captured + row_time + backlog;
