@@ -303,16 +303,20 @@ def section_matching(measurer: Measurer, data_root: Path, scene_name: str, meths
     return L
 
 
-def section_hardware(log) -> List[str]:
+def section_hardware(log, mode: str) -> List[str]:
+    """The hardware model's standard table: ``segstereo hw --table`` (simulated on synthetic scenes in the
+    full run, the analytic estimate in quick mode or with --hw analytic)."""
     L = ["## 5. Hardware model", ""]
     if "hw" not in cli.COMMANDS:
         return L + ["Not available: this build has no `segstereo hw` command (issue 5 adds it).", ""]
-    log("hardware model: segstereo hw")
-    p = subprocess.run([sys.executable, "-m", "segstereo.cli", "hw"], capture_output=True, text=True, timeout=3600)
+    args = ["hw", "--table"] + (["--simulate"] if mode == "simulate" else [])
+    log(f"hardware model: segstereo {' '.join(args)}")
+    p = subprocess.run([sys.executable, "-m", "segstereo.cli", *args], capture_output=True, text=True, timeout=3600)
     if p.returncode != 0:
         return L + [f"`segstereo hw` failed (exit {p.returncode}): {(p.stderr.strip().splitlines() or ['?'])[-1]}",
                     ""]
-    return L + ["Output of `segstereo hw`:", "", p.stdout.rstrip(), ""]
+    return L + [f"Output of `segstereo {' '.join(args)}` (docs/HARDWARE.md explains the model, the columns and the "
+                f"assumptions):", "", p.stdout.rstrip(), ""]
 
 
 def scaling_chart(records: List[Dict[str, Any]], meths: List[str], path: Path) -> None:
@@ -362,6 +366,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--matching-scene", default="Teddy",
                     help="Middlebury 2014 scene for the matching-stage section (needs Q and H)")
     ap.add_argument("--skip-accuracy", action="store_true", help="leave section 1 out (for quick experiments)")
+    ap.add_argument("--hw", choices=("simulate", "analytic"), default=None,
+                    help="section 5: simulate the hardware model on synthetic scenes (default; a few minutes) or "
+                         "take its analytic estimate (default with --quick)")
     ap.add_argument("--json", default=None, help="also write the raw measurements here")
     args = ap.parse_args(argv)
 
@@ -408,7 +415,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     body += [f"![time against megapixels]({os.path.relpath(chart, out_path.parent)})", ""]
     body += memory_markdown(records, meths)
     body += section_matching(measurer, data_root, args.matching_scene, meths, log)
-    body += section_hardware(log)
+    body += section_hardware(log, args.hw or ("analytic" if args.quick else "simulate"))
     load_after = os.getloadavg()
     finished = datetime.datetime.now().astimezone()
 

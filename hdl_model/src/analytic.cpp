@@ -222,7 +222,8 @@ HwReport Estimate(int width, int height, int in_channels, int sample_bits, const
       rep.cycles_per_frame = st.period_cycles;
       rep.limiting_stage = st.name;
     }
-  if (!lt.input_rate_ok) rep.limiting_stage = "pixel input (ppc x clock below the sensor's pixel rate)";
+  if (!lt.input_rate_ok && rep.cycles_per_frame == lt.frame_cycles)
+    rep.limiting_stage = "pixel input (ppc x clock below the sensor's pixel rate)";
   rep.fps = o.clock_hz / static_cast<double>(rep.cycles_per_frame);
   rep.keeps_up = lt.input_rate_ok && rep.cycles_per_frame == lt.frame_cycles;
 

@@ -394,7 +394,11 @@ HwReport Simulate(const ImageView& left, const ImageView& right, const HwOptions
     }
   r.fps = o.clock_hz / static_cast<double>(r.cycles_per_frame);
   r.keeps_up = lt.input_rate_ok && res.overflow == 0 && r.cycles_per_frame == lt.frame_cycles;
-  if (!lt.input_rate_ok) r.limiting_stage = "pixel input (ppc x clock below the sensor's pixel rate)";
+  // The input itself is too slow when the sensor's pixels come faster than
+  // ppc per clock (then the sensor's period above is the fastest line the
+  // input takes, and it is the limit unless another stage is slower still).
+  if (!lt.input_rate_ok && r.cycles_per_frame == lt.frame_cycles)
+    r.limiting_stage = "pixel input (ppc x clock below the sensor's pixel rate)";
   else if (res.overflow > 0 && r.cycles_per_frame == lt.frame_cycles)
     r.limiting_stage = "input FIFO depth (bursts overflow it; the required depth is in the FIFO table)";
   r.last_pixel_cycle = res.last_pixel;

@@ -17,6 +17,7 @@ COMMANDS = [
     "match",
     "eval",
     "synth",
+    "hw",
 ]
 
 

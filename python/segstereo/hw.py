@@ -24,6 +24,7 @@ import numpy as np
 from . import _core
 
 __all__ = [
+    "SEGMENT_WORK_OFF",
     "STANDARD_FORMATS",
     "estimate",
     "format_report",
@@ -37,6 +38,16 @@ __all__ = [
     "standard_table",
     "table_markdown",
 ]
+
+
+# Overrides that take the processor's segment-level work off the frame
+# (what the fabric alone sustains, e.g. if that work moved to the fabric or
+# to another processor); the DP stays where dp_engine puts it.
+SEGMENT_WORK_OFF = {
+    "cpu_cycles_per_run": 0.0, "cpu_cycles_per_segment": 0.0, "cpu_cycles_per_unit": 0.0,
+    "cpu_cycles_per_point": 0.0, "cpu_cycles_per_graph_edge": 0.0, "cpu_cycles_per_selection": 0.0,
+    "cpu_cycles_per_frame": 0.0,
+}
 
 
 def _require() -> None:

@@ -22,7 +22,8 @@ def test_run_all_writes_every_section(tmp_path, capsys):
     synth.write_middlebury(synth.scene(120, 80, seed=4, num_objects=3), root / "toy_Q" / "s0")
     out = tmp_path / "docs" / "BENCHMARKS.md"
     code = _load_runner().main(["--data", str(root), "--real-scene", "toy_Q/s0", "--sizes", "0.02", "0.05",
-                                "--repeats", "2", "--out", str(out), "--methods", "segstereo,sgbm"])
+                                "--repeats", "2", "--out", str(out), "--methods", "segstereo,sgbm",
+                                "--hw", "analytic"])
     assert code == 0, capsys.readouterr().err
     md = out.read_text()
     for needle in ("# Benchmarks", "- machine:", "- commit:", "- date:", "- command:", "run_all.py",
@@ -36,6 +37,8 @@ def test_run_all_writes_every_section(tmp_path, capsys):
     assert len([ln for ln in rows if "| segstereo |" in ln]) == 4
     assert "| synth | 173x115 |" in scaling  # size_for(0.02): 3:2 at 0.02 MP
     assert (out.parent / "benchmarks" / "scaling.png").is_file()
+    hwsec = md.split("## 5. Hardware model")[1]
+    assert "segstereo hw --table" in hwsec and "| 1080p60 (1920x1080) | z7020 |" in hwsec
     memory = md.split("## 3. Peak memory")[1].split("## 4.")[0]
     assert len([ln for ln in memory.splitlines() if ln.startswith(("| synth |", "| real |"))]) == 4
 
