@@ -122,10 +122,16 @@ TEST(HwOptions, SensorRateBeyondTheInput) {
   o.clock_hz = 100e6;
   o.ppc = 1;
   o.sensor_fps = 1000;  // 1920x1080 at 1000 fps is 2 Gpx/s: far beyond 100 Mpx/s
+  const hdl::HwReport slow = hdl::Estimate(1920, 1080, 3, 8, o);
+  EXPECT_FALSE(slow.input_rate_ok);
+  EXPECT_FALSE(slow.keeps_up);
+  EXPECT_EQ(slow.limiting_stage, "processor");  // slower still than the input
+  o.cpu_cycles_per_segment = o.cpu_cycles_per_graph_edge = o.cpu_cycles_per_selection = 0;
+  o.cpu_cycles_per_run = o.cpu_cycles_per_point = o.cpu_cycles_per_frame = 0;
   const hdl::HwReport r = hdl::Estimate(1920, 1080, 3, 8, o);
   EXPECT_FALSE(r.input_rate_ok);
   EXPECT_FALSE(r.keeps_up);
-  EXPECT_NE(r.limiting_stage.find("pixel input"), std::string::npos);
+  EXPECT_NE(r.limiting_stage.find("pixel input"), std::string::npos) << r.limiting_stage;
   o.sensor_fps = 30;
   o.vblank = 45;
   const hdl::HwReport ok = hdl::Estimate(1920, 1080, 3, 8, o);
