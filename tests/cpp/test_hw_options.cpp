@@ -129,6 +129,7 @@ TEST(HwOptions, SensorRateBeyondTheInput) {
   o.cpu_cycles_per_segment = o.cpu_cycles_per_graph_edge = o.cpu_cycles_per_selection = 0;
   o.cpu_cycles_per_run = o.cpu_cycles_per_point = o.cpu_cycles_per_frame = 0;
   o.paint_output = false;  // at the fastest line the painter (a clock more per row) would limit
+  o.vblank = 2;            // and the filter's border beats and flush row need a little blanking
   const hdl::HwReport r = hdl::Estimate(1920, 1080, 3, 8, o);
   EXPECT_FALSE(r.input_rate_ok);
   EXPECT_FALSE(r.keeps_up);
