@@ -38,6 +38,10 @@ find_package(Threads REQUIRED)
 # Warnings on for our own targets only.
 set(SEGSTEREO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
+# Before the subdirectories: hdl_model/ registers its RTL testbenches too.
+if(SEGSTEREO_BUILD_TESTS)
+  enable_testing()
+endif()
 add_subdirectory(segstereo)
 if(SEGSTEREO_BUILD_HDL)
   add_subdirectory(hdl_model)
@@ -46,7 +50,6 @@ if(SEGSTEREO_BUILD_PYTHON)
   add_subdirectory(bindings)
 endif()
 if(SEGSTEREO_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(SEGSTEREO_BUILD_BENCHMARKS)

@@ -24,3 +24,73 @@ add_library(segstereo::hdl ALIAS segstereo_hdl)
 target_include_directories(segstereo_hdl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(segstereo_hdl PUBLIC segstereo::segstereo)
 target_compile_options(segstereo_hdl PRIVATE ${SEGSTEREO_WARNINGS})
+
+# ---- Verilator testbenches of the RTL (rtl/, bench/): each runs the Verilog
+# and the C++ model in lockstep under random back-pressure (ctest: rtl_*).
+if(SEGSTEREO_BUILD_VERILATOR AND SEGSTEREO_BUILD_TESTS)
+  find_package(verilator QUIET HINTS $ENV{VERILATOR_ROOT} /usr/share/verilator)
+  if(NOT verilator_FOUND)
+    message(STATUS "segstereo: verilator not found: the RTL testbenches (hdl_model/bench) are skipped")
+  else()
+    message(STATUS "segstereo: Verilator ${verilator_VERSION}: building the RTL testbenches")
+    set(_rtl ${CMAKE_CURRENT_SOURCE_DIR}/rtl)
+    set(_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench)
+    get_filename_component(_data "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+    # name: test and target; source: bench .cpp; top: Verilog top; then
+    # VERILOG <files>, PARAMS <-Gname=value ...>, DEFS <compile definitions>.
+    function(segstereo_rtl_bench name source top)
+      cmake_parse_arguments(B "" "" "VERILOG;PARAMS;DEFS" ${ARGN})
+      add_executable(${name} ${_bench}/${source})
+      target_link_libraries(${name} PRIVATE segstereo_hdl)
+      target_include_directories(${name} PRIVATE ${_bench})
+      target_compile_definitions(${name} PRIVATE VTOP=V${name} VTOP_HEADER="V${name}.h" ${B_DEFS})
+      # Warnings do not stop the configure step; the rtl_lint test fails on them.
+      verilate(${name} SOURCES ${B_VERILOG} TOP_MODULE ${top} PREFIX V${name}
+               VERILATOR_ARGS -Wall -Wno-fatal -O2 ${B_PARAMS})
+      add_test(NAME ${name}_lint COMMAND ${VERILATOR_BIN} --lint-only -Wall --top-module ${top} ${B_PARAMS}
+               ${B_VERILOG})
+      add_test(NAME ${name} COMMAND ${name})
+      set_tests_properties(${name} PROPERTIES ENVIRONMENT "SEGSTEREO_DATA=${_data}" TIMEOUT 300)
+    endfunction()
+
+    foreach(_d 1 5)
+      segstereo_rtl_bench(rtl_fifo_d${_d} bench_module.cpp seg_fifo VERILOG ${_rtl}/seg_fifo.v
+                          PARAMS -GW=32 -GDEPTH=${_d} DEFS BENCH_FIFO BENCH_DEPTH=${_d})
+    endforeach()
+    foreach(_cfg "1;3" "4;1" "8;3")
+      list(GET _cfg 0 _p)
+      list(GET _cfg 1 _c)
+      segstereo_rtl_bench(rtl_run_detector_p${_p}_c${_c} bench_module.cpp wrap_run_detector
+                          VERILOG ${_bench}/wrap_run_detector.v ${_rtl}/seg_fifo.v ${_rtl}/seg_run_detector.v
+                          PARAMS -GP=${_p} -GC=${_c}
+                          DEFS BENCH_DETECTOR BENCH_P=${_p} BENCH_C=${_c} BENCH_NAME="seg_run_detector P=${_p} C=${_c}")
+    endforeach()
+    foreach(_cfg "3;1" "1;1" "3;0")
+      list(GET _cfg 0 _c)
+      list(GET _cfg 1 _e)
+      segstereo_rtl_bench(rtl_absorber_c${_c}_e${_e} bench_module.cpp wrap_absorber
+                          VERILOG ${_bench}/wrap_absorber.v ${_rtl}/seg_fifo.v ${_rtl}/seg_absorber.v
+                          PARAMS -GC=${_c} -GENABLE=${_e}
+                          DEFS BENCH_ABSORBER BENCH_C=${_c} BENCH_ENABLE=${_e} BENCH_NAME="seg_absorber C=${_c} enable=${_e}")
+    endforeach()
+    set(_fe ${_rtl}/seg_front_end.v ${_rtl}/seg_fifo.v ${_rtl}/seg_reduce.v ${_rtl}/seg_run_detector.v
+            ${_rtl}/seg_absorber.v)
+    # P; input channels; colour; absorb; FIFO depths (input, beat, raw runs, runs)
+    foreach(_cfg "1;3;1;1;512;2;16;64" "1;3;1;1;4;1;2;1" "2;3;0;1;8;2;3;2" "4;1;0;1;6;1;4;3" "8;3;1;0;16;2;8;4")
+      list(GET _cfg 0 _p)
+      list(GET _cfg 1 _ic)
+      list(GET _cfg 2 _col)
+      list(GET _cfg 3 _abs)
+      list(GET _cfg 4 _din)
+      list(GET _cfg 5 _dbeat)
+      list(GET _cfg 6 _draw)
+      list(GET _cfg 7 _drun)
+      segstereo_rtl_bench(rtl_front_end_p${_p}_ic${_ic}_col${_col}_abs${_abs}_d${_din} bench_seg_front_end.cpp
+                          seg_front_end VERILOG ${_fe}
+                          PARAMS -GP=${_p} -GIC=${_ic} -GCOLOUR=${_col} -GABSORB=${_abs} -GD_IN=${_din}
+                                 -GD_BEAT=${_dbeat} -GD_RAW=${_draw} -GD_RUN=${_drun}
+                          DEFS BENCH_P=${_p} BENCH_IC=${_ic} BENCH_COLOUR=${_col} BENCH_ABSORB=${_abs}
+                               D_IN=${_din} D_BEAT=${_dbeat} D_RAW=${_draw} D_RUN=${_drun})
+    endforeach()
+  endif()
+endif()
