@@ -8,8 +8,10 @@
 // last run went right or pend goes left; otherwise acc leaves and pend becomes
 // acc. The row's last run has no right neighbour: at the row end acc and pend
 // leave (joined when pend's left neighbour went right). Up to three records
-// leave per input run, one per clock, through a queue that must empty before
-// the next run enters (as the run detector's). ENABLE = 0: a pass-through.
+// leave per input run, one per clock: from three fixed slots (the acc that
+// left mid-row, then the row end's one or two) with a valid mask, lowest
+// first, which must empty before the next run enters (as the run
+// detector's). ENABLE = 0: a pass-through.
 // Records as seg_run_detector's.
 module seg_absorber #(
   parameter C = 3,
@@ -37,9 +39,9 @@ module seg_absorber #(
   reg has_acc, has_pend;
   reg [RB-1:0] acc, pend;
   reg [1:0] dec_prev;
-  reg [3*RB-1:0] queue;
-  reg [1:0] head, cnt;
-  wire has_q = head < cnt;
+  reg [3*RB-1:0] queue;  // three record slots
+  reg [2:0] qv;          // slots holding a record
+  wire has_q = qv != 0;
 
   // acc with b appended (b's end, sums, last pixel and flags)
   function [RB-1:0] append;
@@ -84,14 +86,15 @@ module seg_absorber #(
   endfunction
 
   // ---- one input run (combinational): the next state and the records that leave
+  // Slot 0: acc leaving mid-row; slots 1, 2: the row end's records.
   reg [3*RB-1:0] nq;
-  reg [1:0] nk;
+  reg [2:0] nv;
   reg n_has_acc, n_has_pend;
   reg [RB-1:0] n_acc, n_pend, tmp;
   reg [1:0] n_dec, d;
   always @* begin
     nq = {(3*RB){1'b0}};
-    nk = 0;
+    nv = 3'b000;
     n_has_acc = has_acc;
     n_has_pend = has_pend;
     n_acc = acc;
@@ -101,7 +104,7 @@ module seg_absorber #(
     tmp = {RB{1'b0}};
     if (ENABLE == 0) begin
       nq[0 +: RB] = in_data;
-      nk = 1;
+      nv = 3'b001;
     end else begin
       if (!has_pend) begin
         n_pend = in_data;
@@ -115,8 +118,8 @@ module seg_absorber #(
         end else if (dec_prev == D_RIGHT || d == D_LEFT) begin
           n_acc = append(acc, pend);
         end else begin
-          nq[nk * RB +: RB] = acc;
-          nk = nk + 1;
+          nq[0 +: RB] = acc;
+          nv[0] = 1'b1;
           n_acc = pend;
         end
         n_pend = in_data;
@@ -124,19 +127,18 @@ module seg_absorber #(
       end
       if (in_data[OLR]) begin
         if (!n_has_acc) begin
-          nq[nk * RB +: RB] = n_pend;
-          nk = nk + 1;
+          nq[RB +: RB] = n_pend;
+          nv[1] = 1'b1;
         end else if (n_dec == D_RIGHT) begin
-          nq[nk * RB +: RB] = append(n_acc, n_pend);
-          nk = nk + 1;
+          nq[RB +: RB] = append(n_acc, n_pend);
+          nv[1] = 1'b1;
         end else begin
           tmp = n_acc;
           tmp[OLR] = 1'b0;
           tmp[OLF] = 1'b0;
-          nq[nk * RB +: RB] = tmp;
-          nk = nk + 1;
-          nq[nk * RB +: RB] = n_pend;
-          nk = nk + 1;
+          nq[RB +: RB] = tmp;
+          nq[2 * RB +: RB] = n_pend;
+          nv[2:1] = 2'b11;
         end
         n_has_acc = 1'b0;
         n_has_pend = 1'b0;
@@ -144,20 +146,37 @@ module seg_absorber #(
     end
   end
 
-  assign in_ready = !has_q || (out_ready && head + 1 == cnt);
+  // The lowest slot of a mask (one-hot) and its record (AND-OR).
+  function [2:0] lowest;
+    input [2:0] m;
+    begin
+      lowest = m & (~m + 1'b1);
+    end
+  endfunction
+  function [RB-1:0] pick;
+    input [3*RB-1:0] recs;
+    input [2:0] onehot;
+    begin
+      pick = (recs[0 +: RB] & {RB{onehot[0]}}) | (recs[RB +: RB] & {RB{onehot[1]}}) |
+             (recs[2 * RB +: RB] & {RB{onehot[2]}});
+    end
+  endfunction
+  wire [2:0] q_low = lowest(qv);
+  wire [2:0] n_low = lowest(nv);
+  wire last_q = has_q && (qv == q_low);
+  assign in_ready = !has_q || (out_ready && last_q);
   wire accept = in_valid && in_ready;
-  assign out_valid = has_q || (in_valid && nk != 0);
-  assign out_data = has_q ? queue[head * RB +: RB] : nq[0 +: RB];
+  assign out_valid = has_q || (in_valid && nv != 0);
+  assign out_data = has_q ? pick(queue, q_low) : pick(nq, n_low);
 
   always @(posedge clk) begin
     if (rst) begin
       has_acc <= 0;
       has_pend <= 0;
       dec_prev <= D_NONE;
-      head <= 0;
-      cnt <= 0;
+      qv <= 0;
     end else begin
-      if (has_q && out_ready) head <= head + 1;
+      if (has_q && out_ready) qv <= qv & ~q_low;
       if (accept) begin
         has_acc <= n_has_acc;
         has_pend <= n_has_pend;
@@ -165,8 +184,7 @@ module seg_absorber #(
         pend <= n_pend;
         dec_prev <= n_dec;
         queue <= nq;
-        cnt <= nk;
-        head <= (!has_q && out_ready && nk != 0) ? 1 : 0;
+        qv <= (!has_q && out_ready) ? nv & ~n_low : nv;
       end
     end
   end

@@ -5,9 +5,11 @@
 // continues the run (n pixels, sums S_c) iff for every channel
 // |p n - S| <= T_run n and |p - q| <= T_step (q the previous pixel); else
 // it closes the run and starts one. The chain's state is a register between
-// beats. Closed runs wait in a queue of P + 1 records and leave one per clock;
-// the next beat enters once the queue empties (in the cycle its last record
-// leaves), and its first record may leave in the cycle it enters.
+// beats. Closed runs wait in P + 1 fixed slots (slot i: the run pixel i
+// closed, slot P: the row's last run) with a valid mask, and leave one per
+// clock, lowest slot first (a priority multiplexer: no compaction, no
+// barrel shifter); the next beat enters once the slots empty (in the cycle
+// the last one leaves), and its first record may leave in the cycle it enters.
 //
 // Beat in (LSB first): P x C x 8-bit pixels, count (valid pixels), last in
 // row, last in frame. Run record out (LSB first): y, x0, x1, C sums, C sums
@@ -20,8 +22,7 @@ module seg_run_detector #(
   parameter CB = 4,                // bits of the beat's count field
   parameter SB = XB + 8,           // a run's sum
   parameter QB = XB + 16,          // a run's sum of squares
-  parameter RB = YB + 2 * XB + C * (SB + QB + 16) + 2,
-  parameter KB = 5                 // bits of the queue indices (holds P + 1)
+  parameter RB = YB + 2 * XB + C * (SB + QB + 16) + 2
 ) (
   input  wire                   clk,
   input  wire                   rst,
@@ -44,10 +45,10 @@ module seg_run_detector #(
   reg [C*SB-1:0] s;
   reg [C*QB-1:0] q;
   reg [C*8-1:0] first, prev;
-  reg [(P+1)*RB-1:0] queue;  // P + 1 records, flattened
-  reg [KB-1:0] head, cnt;
+  reg [(P+1)*RB-1:0] queue;  // P + 1 record slots, flattened
+  reg [P:0] qv;              // slots holding a record
 
-  wire has_pend = head < cnt;
+  wire has_pend = qv != 0;
   wire [CB-1:0] bcount = in_data[P*C*8 +: CB];
   wire b_last_row = in_data[P*C*8 + CB];
   wire b_last_frame = in_data[P*C*8 + CB + 1];
@@ -65,8 +66,8 @@ module seg_run_detector #(
   endfunction
 
   // ---- the chain (combinational): the beat's closed runs and the next state
-  reg [(P+1)*RB-1:0] nrec;   // the beat's closed runs, flattened
-  reg [KB-1:0] nk;
+  reg [(P+1)*RB-1:0] nrec;   // the beat's closed runs, in their slots
+  reg [P:0] nv;
   reg [XB-1:0] t_n, t_x0, x;
   reg [C*SB-1:0] t_s;
   reg [C*QB-1:0] t_q;
@@ -88,7 +89,7 @@ module seg_run_detector #(
     t_q = q;
     t_first = first;
     t_prev = prev;
-    nk = 0;
+    nv = 0;
     nrec = {((P+1)*RB){1'b0}};
     for (i = 0; i < P; i = i + 1) begin
       if (i < bcount) begin
@@ -105,8 +106,8 @@ module seg_run_detector #(
             cont = 1'b0;
         end
         if (!cont && x != 0) begin
-          nrec[nk * RB +: RB] = pack(y, t_x0, x, t_s, t_q, t_first, t_prev, 1'b0, 1'b0);
-          nk = nk + 1;
+          nrec[i * RB +: RB] = pack(y, t_x0, x, t_s, t_q, t_first, t_prev, 1'b0, 1'b0);
+          nv[i] = 1'b1;
         end
         if (!cont) begin
           t_n = 0;
@@ -125,17 +126,36 @@ module seg_run_detector #(
       end
     end
     if (b_last_row) begin
-      nrec[nk * RB +: RB] = pack(y, t_x0, xbase + {{(XB - CB){1'b0}}, bcount}, t_s, t_q, t_first, t_prev, 1'b1,
-                                 b_last_frame);
-      nk = nk + 1;
+      nrec[P * RB +: RB] = pack(y, t_x0, xbase + {{(XB - CB){1'b0}}, bcount}, t_s, t_q, t_first, t_prev, 1'b1,
+                                b_last_frame);
+      nv[P] = 1'b1;
     end
   end
 
-  // ---- handshakes: the queue drains first; a beat enters when it empties
-  assign in_ready = !has_pend || (out_ready && head + 1 == cnt);
+  // ---- handshakes: the slots drain first; a beat enters when they empty
+  // The lowest set bit of a mask, and the record in that slot (AND-OR).
+  function [P:0] lowest;
+    input [P:0] m;
+    begin
+      lowest = m & (~m + 1'b1);
+    end
+  endfunction
+  function [RB-1:0] pick;
+    input [(P+1)*RB-1:0] recs;
+    input [P:0] onehot;
+    integer k;
+    begin
+      pick = {RB{1'b0}};
+      for (k = 0; k <= P; k = k + 1) pick = pick | (recs[k * RB +: RB] & {RB{onehot[k]}});
+    end
+  endfunction
+  wire [P:0] q_low = lowest(qv);
+  wire [P:0] n_low = lowest(nv);
+  wire last_pend = has_pend && (qv == q_low);  // exactly one record left
+  assign in_ready = !has_pend || (out_ready && last_pend);
   wire accept = in_valid && in_ready;
-  assign out_valid = has_pend || (in_valid && nk != 0);
-  assign out_data = has_pend ? queue[head * RB +: RB] : nrec[0 +: RB];
+  assign out_valid = has_pend || (in_valid && nv != 0);
+  assign out_data = has_pend ? pick(queue, q_low) : pick(nrec, n_low);
 
   always @(posedge clk) begin
     if (rst) begin
@@ -147,10 +167,9 @@ module seg_run_detector #(
       q <= 0;
       first <= 0;
       prev <= 0;
-      head <= 0;
-      cnt <= 0;
+      qv <= 0;
     end else begin
-      if (has_pend && out_ready) head <= head + 1;
+      if (has_pend && out_ready) qv <= qv & ~q_low;
       if (accept) begin
         n <= t_n;
         x0 <= t_x0;
@@ -159,8 +178,7 @@ module seg_run_detector #(
         first <= t_first;
         prev <= t_prev;
         queue <= nrec;
-        cnt <= nk;
-        head <= (!has_pend && out_ready && nk != 0) ? 1 : 0;
+        qv <= (!has_pend && out_ready) ? nv & ~n_low : nv;
         if (b_last_row) begin
           xbase <= 0;
           y <= b_last_frame ? 0 : y + 1;
