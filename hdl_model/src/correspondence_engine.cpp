@@ -101,11 +101,6 @@ void Processor::Tick(std::int64_t t) {
   counters.Touch(busy_until_);
 }
 
-std::int64_t DpUnit::rows_done(std::int64_t t, const Processor& cpu) const {
-  if (!cfg_.fabric) return cpu.done(Processor::kDpRow);
-  return t > busy_until_ ? rows_ : rows_ - 1;
-}
-
 void DpUnit::Tick(std::int64_t t, Channel<CapturedRow>& left, Channel<CapturedRow>& right, Processor& cpu) {
   if (t <= busy_until_ || !left.CanPop() || !right.CanPop()) return;
   const CapturedRow l = left.Pop(), r = right.Pop();

@@ -125,7 +125,7 @@ struct ViewPipeline {
 
 struct PassResult {
   std::int64_t cycles = 0, ticked = 0;
-  std::int64_t last_pixel = 0, sensor_period = 0, overflow = 0;
+  std::int64_t last_pixel = 0, overflow = 0;
   std::int64_t fe_done = 0, dp_done = 0, matched = 0, output_done = -1;
   std::vector<StageReport> stages;
   std::vector<FifoReport> fifos;
@@ -209,7 +209,6 @@ PassResult RunPass(const ImageView& left, const ImageView& right, const HwOption
   PassResult res;
   bool fe_done = false, job_submitted = false, painter_started = false;
   std::int64_t t = 0;
-  double dp_cpu_cycles = 0;
   for (;;) {
     if (!job_submitted && t > max_cycles)  // after that, the rest is a finite job and the painter
       throw InvalidArgument("hdl::Simulate: the frame did not finish within HwOptions.max_cycles = " +
@@ -263,17 +262,11 @@ PassResult RunPass(const ImageView& left, const ImageView& right, const HwOption
     }
     t = next;
   }
-  dp_cpu_cycles = dc.fabric ? 0.0 : cpu.cpu_cycles() - res.cpu_cycles;
-  res.cpu_cycles += dp_cpu_cycles;
+  if (!dc.fabric) res.cpu_cycles = cpu.cpu_cycles();  // the DP rows' jobs and the frame's
   res.cycles = t + 1;
   res.output_done = o.paint_output ? painter.last_beat_cycle() : -1;
   res.last_pixel = std::max(L.src.last_beat_cycle(), R.src.last_beat_cycle());
   const LineTiming lt = ComputeLineTiming(o, p.width, p.height);
-  const auto sensor_period = [&](const PixelSource& s) {
-    return (s.last_beat_cycle() - s.first_beat_cycle() + 1) + (lt.line_cycles - lt.beats_per_row) +
-           static_cast<std::int64_t>(o.vblank) * lt.line_cycles;
-  };
-  res.sensor_period = std::max(sensor_period(L.src), sensor_period(R.src));
   res.overflow = L.src.overflow_cycles() + R.src.overflow_cycles();
 
   StageReport sensor = Stage("pixel input (sensor)", L.src.counters);

@@ -95,8 +95,6 @@ class DpUnit {
   bool Idle(std::int64_t t) const { return t > busy_until_; }
   std::int64_t NextEvent(std::int64_t t) const { return t <= busy_until_ ? busy_until_ + 1 : t + 1; }
   std::int64_t rows_dispatched() const { return rows_; }
-  // Rows whose DP is complete (fabric: finished; processor: see Processor::done).
-  std::int64_t rows_done(std::int64_t t, const Processor& cpu) const;
   const DpRowCost& total() const { return total_; }
   double scaled_cells() const { return scaled_cells_; }
   int peak_left_edges() const { return peak_edges_; }
