@@ -111,7 +111,9 @@ void SegmentCloser::Tick(std::int64_t t, const RunLinker& linker, Channel<Segmen
     Start();
   }
   Step& s = steps_[step_];
-  if (s.segment >= 0) {
+  // A closing step pushes its descriptor in its last cycle, once the parent
+  // chain has been walked to the root.
+  if (s.segment >= 0 && s.cycles == 1) {
     if (!out.CanPush()) {
       counters.Stall(t);
       out.NoteStall();

@@ -4,8 +4,8 @@
 // hop): (1) resolve: rewrite each run of row y in the run table to its root
 // label (m_y steps); (2) close: scan row y-1's runs in x order; a root whose
 // last row is y-1 was not continued: its accumulators become a descriptor,
-// pushed into the closed-segment FIFO (the scan waits while the FIFO is
-// full), and its slot returns to the free list (pm_{y-1} steps); (3) free the
+// pushed into the closed-segment FIFO in the step's last cycle (the scan
+// waits while the FIFO is full), and its slot returns to the free list (pm_{y-1} steps); (3) free the
 // labels merged away in row y (one step each). After the last row, a final
 // job closes every remaining segment in the order of the last row's runs.
 // Segment ids are given in closing order. The functional effect of a job is
