@@ -73,6 +73,18 @@ if(SEGSTEREO_BUILD_VERILATOR AND SEGSTEREO_BUILD_TESTS)
                           PARAMS -GC=${_c} -GENABLE=${_e}
                           DEFS BENCH_ABSORBER BENCH_C=${_c} BENCH_ENABLE=${_e} BENCH_NAME="seg_absorber C=${_c} enable=${_e}")
     endforeach()
+    # The back end (linker, label table, closer, writer) without overlap:
+    # channels; merge cycles; closed-segment FIFO depth; writer clocks per descriptor.
+    foreach(_cfg "3;1;64;1" "1;2;2;3" "3;1;1;4")
+      list(GET _cfg 0 _c)
+      list(GET _cfg 1 _mc)
+      list(GET _cfg 2 _ds)
+      list(GET _cfg 3 _db)
+      segstereo_rtl_bench(rtl_back_end_c${_c}_mc${_mc}_s${_ds}_w${_db} bench_seg_back_end.cpp wrap_back_end
+                          VERILOG ${_bench}/wrap_back_end.v ${_rtl}/seg_fifo.v ${_rtl}/seg_back_end.v
+                          PARAMS -GC=${_c} -GMC=${_mc} -GD_SEG=${_ds} -GDB=${_db}
+                          DEFS BENCH_C=${_c} BENCH_MC=${_mc} BENCH_DSEG=${_ds} BENCH_DB=${_db})
+    endforeach()
     set(_fe ${_rtl}/seg_front_end.v ${_rtl}/seg_fifo.v ${_rtl}/seg_reduce.v ${_rtl}/seg_run_detector.v
             ${_rtl}/seg_absorber.v)
     # P; input channels; colour; absorb; FIFO depths (input, beat, raw runs, runs)

@@ -6,6 +6,7 @@
 #include <verilated.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstdint>
 #include <cstdio>
 #include <functional>
@@ -149,6 +150,8 @@ inline segstereo::Image<std::uint8_t> Picture(int w, int h, int ch, int kind, st
           case 0: v = ((x / 7 + y / 5 + k) % 3) * 90 + rng.Below(9); break;                // blocks with noise
           case 1: v = rng.Below(256); break;                                                // pure noise
           case 2: v = x < w / 3 ? 30 : (x > w / 3 + 3 ? 200 : 30 + (x - w / 3) * 42); break;  // a blurred edge
+          case 4: v = (y > h * 2 / 3 || x % 9 < 3) ? 200 : 40; break;                       // combs: merges
+          case 5: v = ((std::abs(x - w / 2) + std::abs(y - h / 2)) / 3) % 2 ? 220 : 20; break;  // rings
           default: v = (x * 3 + y * 2 + k * 40) % 256; break;                              // gradients
         }
         img.at(x, y, k) = static_cast<std::uint8_t>(std::clamp(v, 0, 255));

@@ -126,6 +126,7 @@ void SegmentCloser::Tick(std::int64_t t, const RunLinker& linker, Channel<Segmen
   if (--s.cycles == 0 && ++step_ == steps_.size()) {
     active_ = false;
     ++jobs_done_;
+    last_done_cycle_ = t;
   }
 }
 

@@ -15,7 +15,8 @@
 //
 // Rows: the first run of row y waits until the end-of-row job of row y-1
 // has started (its label resolution rewrites the table this row reads)
-// and, without overlap_end_of_row, until it is done. A finished row is
+// and, without overlap_end_of_row, until it is done (seen a cycle later,
+// through a register). A finished row is
 // handed to the closer; a sampled row's runs also go to the DP queue (the
 // linker waits if the queue is full).
 #pragma once

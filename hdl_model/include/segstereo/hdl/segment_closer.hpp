@@ -34,6 +34,9 @@ class SegmentCloser {
 
   int jobs_started() const { return jobs_started_; }
   int jobs_done() const { return jobs_done_; }
+  // Jobs done before cycle t (a job finishing in cycle t counts from t + 1:
+  // the linker sees the completion through a register).
+  int jobs_done_before(std::int64_t t) const { return jobs_done_ - (last_done_cycle_ == t ? 1 : 0); }
   bool finished() const { return jobs_done_ == height_ + 1; }  // every row's job and the final one
   bool active() const { return active_; }
   bool CanStart(const RunLinker& linker) const;
@@ -58,6 +61,7 @@ class SegmentCloser {
   BackEndState& st_;
   bool active_ = false;
   int jobs_started_ = 0, jobs_done_ = 0;
+  std::int64_t last_done_cycle_ = -1;
   std::vector<Step> steps_;
   std::size_t step_ = 0;
   std::vector<Segment> segs_;
