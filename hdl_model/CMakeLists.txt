@@ -85,6 +85,26 @@ if(SEGSTEREO_BUILD_VERILATOR AND SEGSTEREO_BUILD_TESTS)
                           PARAMS -GC=${_c} -GMC=${_mc} -GD_SEG=${_ds} -GDB=${_db}
                           DEFS BENCH_C=${_c} BENCH_MC=${_mc} BENCH_DSEG=${_ds} BENCH_DB=${_db})
     endforeach()
+    # The whole segmenter of one view: P; input channels; colour; FIFO depths
+    # (input, beat, raw runs, runs, closed segments); writer clocks per descriptor.
+    foreach(_cfg "1;3;1;512;2;16;64;64;1" "2;3;0;4;1;2;2;2;3" "4;1;0;8;2;4;3;1;2")
+      list(GET _cfg 0 _p)
+      list(GET _cfg 1 _ic)
+      list(GET _cfg 2 _col)
+      list(GET _cfg 3 _din)
+      list(GET _cfg 4 _dbeat)
+      list(GET _cfg 5 _draw)
+      list(GET _cfg 6 _drun)
+      list(GET _cfg 7 _dseg)
+      list(GET _cfg 8 _db)
+      segstereo_rtl_bench(rtl_segmenter_p${_p}_ic${_ic}_col${_col}_d${_din} bench_seg_segmenter.cpp seg_segmenter
+                          VERILOG ${_rtl}/seg_segmenter.v ${_rtl}/seg_front_end.v ${_rtl}/seg_back_end.v
+                                  ${_rtl}/seg_fifo.v ${_rtl}/seg_reduce.v ${_rtl}/seg_run_detector.v ${_rtl}/seg_absorber.v
+                          PARAMS -GP=${_p} -GIC=${_ic} -GCOLOUR=${_col} -GD_IN=${_din} -GD_BEAT=${_dbeat}
+                                 -GD_RAW=${_draw} -GD_RUN=${_drun} -GD_SEG=${_dseg} -GDB=${_db}
+                          DEFS BENCH_P=${_p} BENCH_IC=${_ic} BENCH_COLOUR=${_col} D_IN=${_din} D_BEAT=${_dbeat}
+                               D_RAW=${_draw} D_RUN=${_drun} D_SEG=${_dseg} BENCH_DB=${_db})
+    endforeach()
     set(_fe ${_rtl}/seg_front_end.v ${_rtl}/seg_fifo.v ${_rtl}/seg_reduce.v ${_rtl}/seg_run_detector.v
             ${_rtl}/seg_absorber.v)
     # P; input channels; colour; absorb; FIFO depths (input, beat, raw runs, runs)
