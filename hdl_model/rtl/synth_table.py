@@ -20,6 +20,9 @@ CONFIGS = [  # P, IC, COLOUR, ABSORB, D_IN, top
     (2, 3, 1, 1, 512, "seg_run_detector"),
     (1, 3, 1, 1, 512, "seg_absorber"),
 ]
+# The back end (tables as register arrays, asynchronous reads): channels,
+# label slots, runs per row, area bits.
+BACK_END = [(1, 64, 32, 16), (3, 256, 128, 20)]
 
 
 def stats(text):
@@ -47,6 +50,18 @@ def main():
         ch = "RGB" if ic == 3 and col else ("grey (RGB in)" if ic == 3 else "grey")
         print(f"| {top} | {p} | {ch} | {s['LUT']:,} | {s['FF']:,} | {s['CARRY4']} | {s['MUXF7/8']} | "
               f"{s['DSP48E1']} | {s['LUTRAM']} | {s['RAMB18E1']} | {s['RAMB36E1']} |", flush=True)
+    for c, slots, runs, ab in BACK_END:
+        lb, rnb = (slots - 1).bit_length(), (runs - 1).bit_length() + 1
+        script = (f"read_verilog seg_fifo.v seg_back_end.v; chparam -set C {c} -set SLOTS {slots} -set LB {lb} "
+                  f"-set RUNS {runs} -set RNB {rnb} -set AB {ab} seg_back_end; "
+                  f"synth_xilinx -family xc7 -top seg_back_end; tee -o /dev/stdout stat")
+        out = subprocess.run(["yosys", "-q", "-p", script], cwd=HERE, capture_output=True, text=True,
+                             check=True).stdout
+        s = stats(out)
+        ch = "RGB" if c == 3 else "grey"
+        print(f"| seg_back_end ({slots} labels, {runs} runs/row) | - | {ch} | {s['LUT']:,} | {s['FF']:,} | "
+              f"{s['CARRY4']} | {s['MUXF7/8']} | {s['DSP48E1']} | {s['LUTRAM']} | {s['RAMB18E1']} | "
+              f"{s['RAMB36E1']} |", flush=True)
     return 0
 
 
