@@ -296,11 +296,13 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     ScanlineStats sst;
     const auto edge_matches = MatchScanlines(lrows, rrows, sco, &sst, o.threads);
     support = FitSegmentPlanes(lrows, edge_matches, nu, o.segment_planes, o.plane);
+    result.stats.sampled_rows = sst.rows;
+    result.stats.left_edges = sst.left_edges;
+    result.stats.right_edges = sst.right_edges;
+    result.stats.plane_points = static_cast<std::int64_t>(support.point_data.size());
     up.planes = support.planes;
     up.reliable = support.reliable;
     mstats.pairs_evaluated = sst.cells;
-    result.stats.sampled_rows = sst.rows;
-    result.stats.left_edges = sst.left_edges;
     for (std::size_t g = 0; g < nu; ++g) {
       if (support.points[g] > 0) ++mstats.matched;
       if (!lg.groups[g].small) ++mstats.matchable;
@@ -332,6 +334,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   SegmentGraphOptions go = o.graph;
   go.intensity_scale = iscale;
   SegmentGraph graph(lg.groups, go);
+  result.stats.graph_edges = graph.edge_count();
   FillResult fill = FillPlanes(graph, lg.groups, up.planes, up.reliable, go);
   const auto t4 = Clock::now();
   if (o.selection.passes > 0) {
