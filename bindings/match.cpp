@@ -98,6 +98,7 @@ void BindMatch(py::module_& m) {
       .def_readwrite("refine_step", &PlaneSelectorOptions::refine_step)
       .def_readwrite("refine_min_step", &PlaneSelectorOptions::refine_min_step)
       .def_readwrite("refine_margin", &PlaneSelectorOptions::refine_margin)
+      .def_readwrite("wavefronts", &PlaneSelectorOptions::wavefronts)
       .def("check", &PlaneSelectorOptions::Check);
   py::class_<PlaneSmoothingOptions>(m, "PlaneSmoothingOptions", "Plane smoothing on the segment graph (plane_smoothing.hpp).")
       .def(py::init<>())

@@ -115,21 +115,25 @@ const std::uint16_t* GreyRowRing::Row(int y) {
 namespace {
 
 // Rows padded by replication so that the inner loop has no bounds checks
-// (and vectorises): pad[r][x + rx] = rows[r][clamp(x)].
-const std::uint16_t* PadRows(const std::uint16_t* const* rows, int w, int rx, int ry, std::vector<std::uint16_t>* scratch) {
+// (and vectorises): pad[r][x + rx] = rows[r][clamp(x)]. `pad` holds
+// (w + 2 rx) * (2 ry + 1) values.
+void PadRowsInto(const std::uint16_t* const* rows, int w, int rx, int ry, std::uint16_t* pad) {
   const int pw = w + 2 * rx;
-  std::vector<std::uint16_t>& pad = *scratch;
-  pad.resize(static_cast<std::size_t>(pw) * static_cast<std::size_t>(2 * ry + 1));
   for (int r = 0; r <= 2 * ry; ++r) {
     const std::uint16_t* src = rows[r];
-    std::uint16_t* dst = pad.data() + static_cast<std::size_t>(r) * static_cast<std::size_t>(pw);
+    std::uint16_t* dst = pad + static_cast<std::size_t>(r) * static_cast<std::size_t>(pw);
     for (int x = 0; x < rx; ++x) {
       dst[x] = src[0];
       dst[pw - 1 - x] = src[w - 1];
     }
     std::copy(src, src + w, dst + rx);
   }
-  return pad.data();
+}
+
+const std::uint16_t* PadRows(const std::uint16_t* const* rows, int w, int rx, int ry, std::vector<std::uint16_t>* scratch) {
+  scratch->resize(static_cast<std::size_t>(w + 2 * rx) * static_cast<std::size_t>(2 * ry + 1));
+  PadRowsInto(rows, w, rx, ry, scratch->data());
+  return scratch->data();
 }
 
 template <class Word>
@@ -159,7 +163,26 @@ void CensusRow32(const std::uint16_t* const* rows, int width, const CensusPatter
   if (pattern.pairs.size() > 32)
     throw InvalidArgument("CensusRow32: pattern '" + pattern.name + "' has " + std::to_string(pattern.pairs.size()) +
                           " comparisons; at most 32 fit");
-  CensusRowT(rows, width, pattern, out, scratch);
+  // Bits 0-15 and 16-31 are built in separate 16-bit words (twice the
+  // lanes of 32-bit words in every vector step), then interleaved.
+  const int w = width, rx = pattern.radius_x(), ry = pattern.radius_y();
+  const std::size_t pw = static_cast<std::size_t>(w + 2 * rx);
+  const std::size_t pad_size = pw * static_cast<std::size_t>(2 * ry + 1);
+  scratch->resize(pad_size + 2 * static_cast<std::size_t>(w));
+  std::uint16_t* pad = scratch->data();
+  PadRowsInto(rows, w, rx, ry, pad);
+  std::uint16_t* lo = pad + pad_size;
+  std::uint16_t* hi = lo + w;
+  std::fill(lo, lo + 2 * static_cast<std::size_t>(w), std::uint16_t{0});
+  for (std::size_t k = 0; k < pattern.pairs.size(); ++k) {
+    const CensusPair& p = pattern.pairs[k];
+    const std::uint16_t* a = pad + static_cast<std::size_t>(p.dy1 + ry) * pw + static_cast<std::size_t>(rx + p.dx1);
+    const std::uint16_t* b = pad + static_cast<std::size_t>(p.dy2 + ry) * pw + static_cast<std::size_t>(rx + p.dx2);
+    std::uint16_t* dst = k < 16 ? lo : hi;
+    const std::uint16_t bit = static_cast<std::uint16_t>(1u << (k % 16));
+    for (int x = 0; x < w; ++x) dst[x] = static_cast<std::uint16_t>(dst[x] | (a[x] < b[x] ? bit : 0));
+  }
+  for (int x = 0; x < w; ++x) out[x] = std::uint32_t{lo[x]} | (std::uint32_t{hi[x]} << 16);
 }
 
 std::uint64_t CensusPixel(const std::uint16_t* const* rows, int width, int x, const CensusPattern& pattern) {

@@ -4,7 +4,12 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
+#include <condition_variable>
 #include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <mutex>
 #include <exception>
 #include <thread>
 #include <vector>
@@ -65,5 +70,102 @@ void ParallelFor(int threads, std::size_t n, F&& fn) {
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
 }
+
+// A fixed team of threads for many short parallel steps (thread start-up,
+// tens of microseconds, would exceed a step's work). Run(n, fn) calls fn(k,
+// worker) for every k in [0, n), each exactly once, handed out one at a time
+// (the items' costs vary a lot); the caller's thread is worker 0 and Run
+// returns when all are done. Which worker runs an item must not affect the
+// result (the callers write only to the item's own slots).
+class Team {
+ public:
+  explicit Team(int threads) : size_(std::max(1, threads)) {
+    for (int t = 1; t < size_; ++t) pool_.emplace_back([this, t] { Work(t); });
+  }
+  Team(const Team&) = delete;
+  Team& operator=(const Team&) = delete;
+  ~Team() {
+    stop_.store(true, std::memory_order_release);
+    Publish();
+    for (auto& t : pool_) t.join();
+  }
+  int size() const { return size_; }
+
+  template <class F>
+  void Run(std::size_t n, F&& fn) {
+    if (size_ == 1 || n <= 1) {
+      for (std::size_t k = 0; k < n; ++k) fn(k, 0);
+      return;
+    }
+    Job job(n, [&fn](std::size_t k, int w) { fn(k, w); });
+    job_.store(&job, std::memory_order_relaxed);
+    busy_.store(size_ - 1, std::memory_order_relaxed);
+    Publish();  // publishes job_ and busy_
+    Drain(&job, 0);
+    // Every worker checks out of every job, so none can still hold `job`
+    // when it goes out of scope, and none misses the next one.
+    while (busy_.load(std::memory_order_acquire) > 0) Pause();
+    if (job.error) std::rethrow_exception(job.error);
+  }
+
+ private:
+  struct Job {
+    std::size_t n;
+    std::function<void(std::size_t, int)> fn;
+    std::atomic<std::size_t> next{0};
+    std::atomic<bool> failed{false};
+    std::exception_ptr error;
+    Job(std::size_t count, std::function<void(std::size_t, int)> f) : n(count), fn(std::move(f)) {}
+  };
+
+  static void Pause() { std::this_thread::yield(); }
+
+  static void Drain(Job* job, int worker) {
+    for (;;) {
+      const std::size_t k = job->next.fetch_add(1, std::memory_order_relaxed);
+      if (k >= job->n) return;
+      try {
+        if (!job->failed.load(std::memory_order_relaxed)) job->fn(k, worker);
+      } catch (...) {
+        if (!job->failed.exchange(true)) job->error = std::current_exception();
+      }
+    }
+  }
+
+  void Publish() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      generation_.fetch_add(1, std::memory_order_acq_rel);
+    }
+    wake_.notify_all();
+  }
+
+  void Work(int worker) {
+    std::uint64_t seen = 0;
+    for (;;) {
+      // Steps come in quick succession: spin a little, then sleep (an idle
+      // team must not hold a CPU).
+      std::uint64_t g = seen;
+      for (int spin = 0; spin < 2000 && (g = generation_.load(std::memory_order_acquire)) == seen; ++spin) Pause();
+      if (g == seen) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [&] { return (g = generation_.load(std::memory_order_acquire)) != seen; });
+      }
+      seen = g;
+      if (stop_.load(std::memory_order_acquire)) return;
+      Drain(job_.load(std::memory_order_relaxed), worker);
+      busy_.fetch_sub(1, std::memory_order_acq_rel);
+    }
+  }
+
+  int size_;
+  std::vector<std::thread> pool_;
+  std::atomic<std::uint64_t> generation_{0};
+  std::atomic<int> busy_{0};
+  std::atomic<bool> stop_{false};
+  std::atomic<Job*> job_{nullptr};
+  std::mutex mutex_;
+  std::condition_variable wake_;
+};
 
 }  // namespace segstereo::detail

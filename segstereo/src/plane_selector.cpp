@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "segstereo/census.hpp"
@@ -32,18 +33,17 @@ void PlaneSelectorOptions::Check() const {
 
 namespace {
 
-// Whole-view census (32-bit words), streaming the grey rows (no grey frame).
-std::vector<std::uint32_t> CensusImage(const ImageView& view, const CensusPattern& pattern) {
-  const int w = view.width, h = view.height, ry = pattern.radius_y();
-  std::vector<std::uint32_t> out(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
-  GreyRowRing grey(view, ry);
+// Census (32-bit words) of rows [y0, y1) of a view into out (the whole
+// view's buffer), streaming the grey rows (no grey frame).
+void CensusRows(const ImageView& view, const CensusPattern& pattern, int y0, int y1, std::uint32_t* out) {
+  const int w = view.width;
+  GreyRowRing grey(view, pattern.radius_y());
   std::vector<std::uint16_t> scratch;
   std::vector<const std::uint16_t*> rows;
-  for (int y = 0; y < h; ++y) {
+  for (int y = y0; y < y1; ++y) {
     grey.Window(y, &rows);
-    CensusRow32(rows.data(), w, pattern, out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w), &scratch);
+    CensusRow32(rows.data(), w, pattern, out + static_cast<std::size_t>(y) * static_cast<std::size_t>(w), &scratch);
   }
-  return out;
 }
 
 struct Sample {
@@ -74,72 +74,123 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
   }
   const CensusPattern pattern = NamedCensus(o.pattern);
   const int bits = static_cast<int>(pattern.pairs.size());
-  // The right view's census everywhere (candidates read it at any x - d);
-  // the left view's only at the samples, computed below while the right
-  // image's census runs on the other thread.
-  std::vector<std::uint32_t> cr;
   const int w = left.width;
+
+  // One team for every parallel step below (results never depend on it).
+  const int workers = std::max(1, threads);
+  std::unique_ptr<detail::Team> team;
+  if (workers >= 2) team = std::make_unique<detail::Team>(workers);
+  auto run = [&](std::size_t count, const auto& fn) {
+    if (team) team->Run(count, fn);
+    else for (std::size_t k = 0; k < count; ++k) fn(k, 0);
+  };
 
   // Samples per unit, evenly through its pixels (its members' spans in order):
   // sample k sits at pixel index floor((2k + 1) * area / (2m)).
+  // A larger unit gets more samples (a wrong plane on it costs more pixels,
+  // and a cost estimated from few samples of a big region is noisy): one per
+  // `sample_area` pixels, between `samples` and `max_samples`.
   std::vector<std::size_t> first(n + 1, 0);
-  std::vector<Sample> samples;
   for (std::size_t i = 0; i < n; ++i) {
     const std::int64_t area = units[i].area;
-    // A larger unit gets more samples (a wrong plane on it costs more
-    // pixels, and a cost estimated from few samples of a big region is
-    // noisy): one per `sample_area` pixels, between `samples` and `max_samples`.
     const std::int64_t want = o.sample_area > 0 ? area / o.sample_area : 0;
-    const std::int64_t m = std::min<std::int64_t>(std::clamp<std::int64_t>(want, o.samples, std::max(o.samples, o.max_samples)), area);
-    std::int64_t k = 0, seen = 0;
-    std::int64_t next = m > 0 ? area / (2 * m) : 0;
-    auto take = [&](const Segment& s) {
-      if (s.area > 0 && s.spans.empty())
-        throw InvalidArgument("SelectPlanes: segment " + std::to_string(s.id) + " has no spans");
-      for (const Span& sp : s.spans) {
-        const std::int64_t len = sp.x1 - sp.x0;
-        while (k < m && next < seen + len) {
-          samples.push_back({static_cast<std::int32_t>(sp.x0 + (next - seen)), sp.y, 0u});
-          ++k;
-          next = ((2 * k + 1) * area) / (2 * m);
-        }
-        seen += len;
-      }
-    };
-    if (groups) {
-      for (std::int32_t j = groups->member_begin[i]; j < groups->member_begin[i + 1]; ++j)
-        take(segments[static_cast<std::size_t>(groups->members[static_cast<std::size_t>(j)])]);
-    } else {
-      take(units[i]);
-    }
-    // Row order: the right-view reads of one candidate then walk rows.
-    std::sort(samples.begin() + static_cast<std::ptrdiff_t>(first[i]), samples.end(),
-              [](const Sample& a, const Sample& b) { return a.y != b.y ? a.y < b.y : a.x < b.x; });
-    first[i + 1] = samples.size();
+    const std::int64_t m =
+        std::min<std::int64_t>(std::clamp<std::int64_t>(want, o.samples, std::max(o.samples, o.max_samples)), area);
+    first[i + 1] = first[i] + static_cast<std::size_t>(std::max<std::int64_t>(m, 0));
   }
-  detail::RunPair(
-      threads >= 2,
-      [&] {
-        // Samples by row (counting sort), then one pass down the left view.
-        std::vector<std::size_t> row_begin(static_cast<std::size_t>(left.height) + 1, 0);
-        for (const Sample& s : samples) ++row_begin[static_cast<std::size_t>(s.y) + 1];
-        for (std::size_t y = 0; y < static_cast<std::size_t>(left.height); ++y) row_begin[y + 1] += row_begin[y];
-        std::vector<std::size_t> order(samples.size());
-        std::vector<std::size_t> fill(row_begin.begin(), row_begin.end() - 1);
-        for (std::size_t k = 0; k < samples.size(); ++k) order[fill[static_cast<std::size_t>(samples[k].y)]++] = k;
-        GreyRowRing grey(left, pattern.radius_y());
-        std::vector<const std::uint16_t*> rows;
-        for (int y = 0; y < left.height; ++y) {
-          const std::size_t b = row_begin[static_cast<std::size_t>(y)], e = row_begin[static_cast<std::size_t>(y) + 1];
-          if (b == e) continue;
-          grey.Window(y, &rows);
-          for (std::size_t k = b; k < e; ++k) {
-            Sample& s = samples[order[k]];
-            s.census = static_cast<std::uint32_t>(CensusPixel(rows.data(), left.width, s.x, pattern));
+  std::vector<Sample> samples(first[n]);
+  std::vector<std::size_t> made(n, 0);  // samples actually placed (fewer if the spans miss pixels)
+  constexpr std::size_t kUnitsPerTask = 64;
+  run((n + kUnitsPerTask - 1) / kUnitsPerTask, [&](std::size_t task, int) {
+    for (std::size_t i = task * kUnitsPerTask; i < std::min(n, (task + 1) * kUnitsPerTask); ++i) {
+      const std::int64_t area = units[i].area;
+      const std::int64_t m = static_cast<std::int64_t>(first[i + 1] - first[i]);
+      Sample* out = samples.data() + first[i];
+      std::int64_t k = 0, seen = 0;
+      std::int64_t next = m > 0 ? area / (2 * m) : 0;
+      auto take = [&](const Segment& sg) {
+        if (sg.area > 0 && sg.spans.empty())
+          throw InvalidArgument("SelectPlanes: segment " + std::to_string(sg.id) + " has no spans");
+        for (const Span& sp : sg.spans) {
+          const std::int64_t len = sp.x1 - sp.x0;
+          while (k < m && next < seen + len) {
+            out[k] = {static_cast<std::int32_t>(sp.x0 + (next - seen)), sp.y, 0u};
+            ++k;
+            next = ((2 * k + 1) * area) / (2 * m);
           }
+          seen += len;
         }
-      },
-      [&] { cr = CensusImage(right, pattern); });
+      };
+      if (groups) {
+        for (std::int32_t j = groups->member_begin[i]; j < groups->member_begin[i + 1]; ++j)
+          take(segments[static_cast<std::size_t>(groups->members[static_cast<std::size_t>(j)])]);
+      } else {
+        take(units[i]);
+      }
+      // Row order: the right-view reads of one candidate then walk rows.
+      std::sort(out, out + k, [](const Sample& a, const Sample& b) { return a.y != b.y ? a.y < b.y : a.x < b.x; });
+      made[i] = static_cast<std::size_t>(k);
+    }
+  });
+  {  // Close the gaps left by units whose spans gave fewer samples than planned.
+    std::size_t at = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t from = first[i];
+      first[i] = at;
+      if (at != from) std::copy(samples.begin() + static_cast<std::ptrdiff_t>(from),
+                                samples.begin() + static_cast<std::ptrdiff_t>(from + made[i]),
+                                samples.begin() + static_cast<std::ptrdiff_t>(at));
+      at += made[i];
+    }
+    first[n] = at;
+    samples.resize(at);
+  }
+
+  // The right view's census everywhere (candidates read it at any x - d);
+  // the left view's only at the samples. Both in bands of rows, as tasks.
+  // Not zero-filled: every word is written below, and the first touch of
+  // the pages then happens in the parallel tasks.
+  const std::unique_ptr<std::uint32_t[]> cr(new std::uint32_t[static_cast<std::size_t>(w) * static_cast<std::size_t>(left.height)]);
+  std::vector<std::size_t> row_begin(static_cast<std::size_t>(left.height) + 1, 0);
+  std::vector<std::size_t> order(samples.size());
+  {  // Samples by row (counting sort).
+    for (const Sample& sm : samples) ++row_begin[static_cast<std::size_t>(sm.y) + 1];
+    for (std::size_t y = 0; y < static_cast<std::size_t>(left.height); ++y) row_begin[y + 1] += row_begin[y];
+    std::vector<std::size_t> fill(row_begin.begin(), row_begin.end() - 1);
+    for (std::size_t k = 0; k < samples.size(); ++k) order[fill[static_cast<std::size_t>(samples[k].y)]++] = k;
+  }
+  const int bands = std::min(left.height, 8 * workers);
+  auto band = [&](int b) { return static_cast<int>(static_cast<std::int64_t>(left.height) * b / bands); };
+  run(static_cast<std::size_t>(2 * bands), [&](std::size_t task, int) {
+    const int b = static_cast<int>(task / 2), y0 = band(b), y1 = band(b + 1);
+    if (task % 2 == 0) {
+      CensusRows(right, pattern, y0, y1, cr.get());
+      return;
+    }
+    // A row's census in one vectorised pass costs less than a few dozen
+    // single pixels; rows with fewer samples take them one by one.
+    GreyRowRing grey(left, pattern.radius_y());
+    std::vector<const std::uint16_t*> rows;
+    std::vector<std::uint16_t> scratch;
+    std::vector<std::uint32_t> row_census(static_cast<std::size_t>(w));
+    for (int y = y0; y < y1; ++y) {
+      const std::size_t rb = row_begin[static_cast<std::size_t>(y)], re = row_begin[static_cast<std::size_t>(y) + 1];
+      if (rb == re) continue;
+      grey.Window(y, &rows);
+      if ((re - rb) * 32 >= static_cast<std::size_t>(w)) {
+        CensusRow32(rows.data(), w, pattern, row_census.data(), &scratch);
+        for (std::size_t k = rb; k < re; ++k) {
+          Sample& sm = samples[order[k]];
+          sm.census = row_census[static_cast<std::size_t>(sm.x)];
+        }
+        continue;
+      }
+      for (std::size_t k = rb; k < re; ++k) {
+        Sample& sm = samples[order[k]];
+        sm.census = static_cast<std::uint32_t>(CensusPixel(rows.data(), left.width, sm.x, pattern));
+      }
+    }
+  });
   const double outside = o.outside_cost * bits;
   // Cost of unit i under plane p: mean census Hamming distance over its
   // samples (robust to lighting), interpolated linearly between the two
@@ -229,11 +280,12 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
 
   std::vector<Plane>& pl = *planes;
   std::vector<double> own(n, 0);
-  {
-    std::int64_t e = 0;
-    for (std::size_t i = 0; i < n; ++i) own[i] = pl[i].valid ? cost(i, pl[i], &e) : 1e30;
-    st.evaluations += e;
-  }
+  run((n + kUnitsPerTask - 1) / kUnitsPerTask, [&](std::size_t task, int) {
+    std::int64_t e = 0;  // counted below
+    for (std::size_t i = task * kUnitsPerTask; i < std::min(n, (task + 1) * kUnitsPerTask); ++i)
+      own[i] = pl[i].valid ? cost(i, pl[i], &e) : 1e30;
+  });
+  for (std::size_t i = 0; i < n; ++i) st.evaluations += pl[i].valid ? 1 : 0;
   std::vector<char> changed(n, 0);
 
   // A unit's scan can only change its plane if its own plane or a
@@ -307,38 +359,61 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
     }
   };
   // Sweeps in id order (forward, then backward, ...): good planes travel
-  // along the closing order. Consecutive units of which none is adjacent to
-  // another form a batch; scanning a batch's units at once (in parallel) reads
-  // exactly the planes the one-by-one sweep would, so the result is the same
-  // for any thread count.
-  const int workers = std::max(1, threads);
+  // along the closing order. A unit's scan reads only its neighbours' planes
+  // (those before it in the pass as already scanned, the others as left by
+  // the previous pass), so only the order of adjacent units matters. Units
+  // therefore go in wavefronts: a unit's level is one more than the highest
+  // level of its neighbours that come before it in the pass. Units of one
+  // level are never adjacent, are scanned at once (in parallel), and the
+  // result is exactly the one-by-one sweep's for any thread count.
   std::vector<Scratch> scratch(static_cast<std::size_t>(workers));
-  std::vector<std::int32_t> order(n);
+  std::vector<std::int32_t> level(n), by_level(n);
+  std::vector<std::size_t> level_begin;
+  auto make_levels = [&](bool forward) {
+    std::int32_t top = -1;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::int32_t id = static_cast<std::int32_t>(forward ? k : n - 1 - k);
+      std::int32_t lv = 0;
+      graph.ForEachNeighbour(id, [&](std::int32_t nb, double) {
+        if (forward ? nb < id : nb > id) lv = std::max(lv, level[static_cast<std::size_t>(nb)] + 1);
+      });
+      level[static_cast<std::size_t>(id)] = lv;
+      top = std::max(top, lv);
+    }
+    level_begin.assign(static_cast<std::size_t>(top) + 2, 0);
+    for (std::size_t i = 0; i < n; ++i) ++level_begin[static_cast<std::size_t>(level[i]) + 1];
+    for (std::size_t l = 0; l + 1 < level_begin.size(); ++l) level_begin[l + 1] += level_begin[l];
+    std::vector<std::size_t> fill(level_begin.begin(), level_begin.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) by_level[fill[static_cast<std::size_t>(level[i])]++] = static_cast<std::int32_t>(i);
+    // Largest units first within a level (the order inside a level does not
+    // change the result): the threads then finish a level at nearly the
+    // same time.
+    for (std::size_t l = 0; l + 1 < level_begin.size(); ++l)
+      std::stable_sort(by_level.begin() + static_cast<std::ptrdiff_t>(level_begin[l]),
+                       by_level.begin() + static_cast<std::ptrdiff_t>(level_begin[l + 1]),
+                       [&](std::int32_t a, std::int32_t b) {
+                         return first[static_cast<std::size_t>(a) + 1] - first[static_cast<std::size_t>(a)] >
+                                first[static_cast<std::size_t>(b) + 1] - first[static_cast<std::size_t>(b)];
+                       });
+  };
   std::int64_t clock = 0;
   for (int pass = 0; pass < o.passes; ++pass) {
-    for (std::size_t k = 0; k < n; ++k)
-      order[k] = static_cast<std::int32_t>(pass % 2 == 0 ? k : n - 1 - k);
-    std::size_t start = 0;
-    while (start < n) {
-      // Extend the batch while the next unit has no neighbour inside it.
-      std::size_t end = start + 1;
-      const std::int32_t first_id = order[start];
-      while (end < n) {
-        const std::int32_t id = order[end];
-        bool clash = false;
-        graph.ForEachNeighbour(id, [&](std::int32_t nb, double) {
-          // Batch members are the ids between first_id and id (either direction).
-          if (pass % 2 == 0 ? (nb >= first_id && nb < id) : (nb <= first_id && nb > id)) clash = true;
+    if (!o.wavefronts) {  // the reference order
+      for (std::size_t k = 0; k < n; ++k) scan(pass % 2 == 0 ? k : n - 1 - k, clock++, &scratch[0]);
+      continue;
+    }
+    make_levels(pass % 2 == 0);
+    for (std::size_t l = 0; l + 1 < level_begin.size(); ++l) {
+      const std::size_t b0 = level_begin[l], count = level_begin[l + 1] - b0;
+      // Small levels are not worth a hand-over to another thread.
+      if (!team || count < 8) {
+        for (std::size_t k = 0; k < count; ++k) scan(static_cast<std::size_t>(by_level[b0 + k]), clock, &scratch[0]);
+      } else {
+        team->Run(count, [&](std::size_t k, int worker) {
+          scan(static_cast<std::size_t>(by_level[b0 + k]), clock, &scratch[static_cast<std::size_t>(worker)]);
         });
-        if (clash) break;
-        ++end;
       }
-      const std::size_t count = end - start;
-      detail::ParallelFor(count >= 32 ? workers : 1, count, [&](std::size_t lo, std::size_t hi, std::size_t piece) {
-        for (std::size_t k = lo; k < hi; ++k) scan(static_cast<std::size_t>(order[start + k]), clock, &scratch[piece]);
-      });
       ++clock;
-      start = end;
     }
   }
   for (const Scratch& sc : scratch) st.evaluations += sc.evaluations;

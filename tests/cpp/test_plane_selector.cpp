@@ -128,5 +128,46 @@ TEST(PlaneSelector, PassesZeroChangesNothingAndBadInputThrows) {
   EXPECT_THROW(o.Check(), InvalidArgument);
 }
 
+// The wavefront schedule (in parallel or not) gives exactly the plain
+// one-at-a-time sweep's planes, costs and counts, for any thread count.
+TEST(PlaneSelector, WavefrontsEqualThePlainSweepForAnyThreadCount) {
+  for (unsigned seed : {2u, 7u}) {
+    Fixture f = Make(seed);
+    const std::size_t n = f.groups.groups.size();
+    SegmentGraph graph(f.groups.groups, SegmentGraphOptions{});
+    std::vector<Plane> start = f.truth;
+    std::vector<bool> reliable(n, true);
+    for (std::size_t g = 0; g < n; g += 3) {
+      start[g].c += 5.0;
+      reliable[g] = false;
+    }
+    for (std::size_t g = 1; g < n; g += 7) start[g].valid = false;  // to be filled by neighbours
+    PlaneSelectorOptions o;
+    o.passes = 3;
+    o.wavefronts = false;
+    std::vector<Plane> ref = start;
+    PlaneSelectorStats ref_st;
+    SelectPlanes(f.scene.left.view(), f.scene.right.view(), f.seg.segments, &f.groups, graph, reliable, o, &ref,
+                 &ref_st, 1);
+    ASSERT_GT(ref_st.changed, 0);
+    o.wavefronts = true;
+    for (int threads : {1, 2, 3, 5}) {
+      std::vector<Plane> got = start;
+      PlaneSelectorStats st;
+      SelectPlanes(f.scene.left.view(), f.scene.right.view(), f.seg.segments, &f.groups, graph, reliable, o, &got,
+                   &st, threads);
+      EXPECT_EQ(st.evaluations, ref_st.evaluations) << threads;
+      EXPECT_EQ(st.changed, ref_st.changed) << threads;
+      for (std::size_t g = 0; g < n; ++g) {
+        ASSERT_EQ(got[g].valid, ref[g].valid) << g;
+        if (!ref[g].valid) continue;
+        ASSERT_EQ(got[g].a, ref[g].a) << "seed " << seed << " threads " << threads << " unit " << g;
+        ASSERT_EQ(got[g].b, ref[g].b) << g;
+        ASSERT_EQ(got[g].c, ref[g].c) << g;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace segstereo

@@ -48,6 +48,12 @@ struct PlaneSelectorOptions {
   // A perturbation is kept only if it lowers the cost by this fraction (the
   // samples are few: without a margin the search fits their noise). [0, 1).
   double refine_margin = 0.0;
+  // Scan order of a sweep. true: wavefronts of mutually non-adjacent units,
+  // each scanned at once (in parallel with threads >= 2). false: one unit
+  // at a time in id order, the plain sweep kept as the test oracle. Both give
+  // the same planes (a unit reads only its neighbours' planes, and the
+  // wavefronts keep the order of every adjacent pair).
+  bool wavefronts = true;
   // Planes are evaluated clamped to this range.
   double min_disparity = 0.0;
   double max_disparity = 1e30;
@@ -66,7 +72,8 @@ struct PlaneSelectorStats {
 // `groups` (graph, planes and reliable then index groups, and each group's
 // pixels are its members' spans). `reliable` marks units whose plane came
 // from their own match. threads >= 2 computes the two views' census in
-// parallel (the sweeps are sequential); results do not depend on it.
+// parallel and scans the units of each wavefront of a sweep in parallel;
+// results do not depend on it.
 void SelectPlanes(const ImageView& left, const ImageView& right, const std::vector<Segment>& segments,
                   const SegmentGroups* groups, const SegmentGraph& graph, const std::vector<bool>& reliable,
                   const PlaneSelectorOptions& options, std::vector<Plane>* planes,
