@@ -182,3 +182,11 @@ def test_cli_simulate_analytic_table_and_errors(tmp_path, pair):
                      ([str(lp)], "LEFT RIGHT")):
         p = _cli(*bad, check=False)
         assert p.returncode == 2 and msg in p.stderr, (bad, p.stderr)
+
+
+def test_reachable_from_the_package():
+    # `import segstereo` alone gives segstereo.hw (the spelling).
+    import segstereo as ss
+
+    r = ss.hw.estimate(width=640, height=480, preset="z7020")
+    assert r["fps"] > 0 and r["bram36"] > 0
