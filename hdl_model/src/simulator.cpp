@@ -6,6 +6,7 @@
 #include <string>
 
 #include "segstereo/hdl/correspondence_engine.hpp"
+#include "segstereo/scanline_matcher.hpp"
 #include "segstereo/hdl/descriptor_writer.hpp"
 #include "segstereo/hdl/disparity_output.hpp"
 #include "segstereo/hdl/label_table.hpp"
@@ -38,9 +39,7 @@ LineTiming ComputeLineTiming(const HwOptions& o, int width, int height) {
 
 std::vector<bool> SampledRows(int height, int sampled_rows) {
   std::vector<bool> s(static_cast<std::size_t>(height), false);
-  const int stride = std::max(1, (height + sampled_rows - 1) / sampled_rows);
-  const int first = (height - 1 - (height - 1) / stride * stride) / 2;  // StereoMatcher's choice
-  for (int y = first; y < height; y += stride) s[static_cast<std::size_t>(y)] = true;
+  for (std::int32_t y : SampledRowPositions(height, sampled_rows)) s[static_cast<std::size_t>(y)] = true;  // StereoMatcher's rows
   return s;
 }
 

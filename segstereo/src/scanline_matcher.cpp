@@ -127,6 +127,50 @@ void CollectSampledRuns(const Segment& s, int stride, int first_row, bool merge_
   }
 }
 
+std::vector<std::int32_t> SampledRowPositions(int height, int count) {
+  if (height < 1) throw InvalidArgument("sampled rows: height must be >= 1, got " + std::to_string(height));
+  if (count < 1) throw InvalidArgument("sampled rows: count must be >= 1, got " + std::to_string(count));
+  const std::int64_t n = std::min(count, height);
+  std::vector<std::int32_t> ys(static_cast<std::size_t>(n));
+  for (std::int64_t k = 0; k < n; ++k)
+    ys[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(((2 * k + 1) * height) / (2 * n));
+  return ys;
+}
+
+std::vector<SampledRow> MakeSampledRows(const std::vector<std::int32_t>& positions) {
+  std::vector<SampledRow> rows;
+  rows.reserve(positions.size());
+  for (std::size_t k = 0; k < positions.size(); ++k) {
+    if (positions[k] < 0 || (k > 0 && positions[k] <= positions[k - 1]))
+      throw InvalidArgument("sampled rows: positions must be >= 0, increasing and distinct (row " +
+                            std::to_string(k) + " is y = " + std::to_string(positions[k]) + ")");
+    rows.push_back({positions[k], {}});
+  }
+  return rows;
+}
+
+void CollectSampledRuns(const Segment& s, bool merge_small, std::vector<SampledRow>* rows) {
+  if (s.area > 0 && s.spans.empty())
+    throw InvalidArgument("sampled rows: segment " + std::to_string(s.id) + " has no spans (segment with keep_spans)");
+  // The sampled rows inside [y0, y1] (binary search: most segments cross none).
+  auto row = std::lower_bound(rows->begin(), rows->end(), s.y0,
+                              [](const SampledRow& r, int y) { return r.y < y; });
+  for (; row != rows->end() && row->y <= s.y1; ++row) {
+    const int y = row->y;
+    auto it = std::lower_bound(s.spans.begin(), s.spans.end(), y,
+                               [](const Span& sp, int yy) { return sp.y < yy; });
+    for (; it != s.spans.end() && it->y == y; ++it) {
+      RowRun r;
+      r.x0 = it->x0;
+      r.x1 = it->x1;
+      r.left = static_cast<float>(it->x0) - 0.5f;
+      r.right = static_cast<float>(it->x1) - 0.5f;
+      r.segment = merge_small && s.small ? -1 : s.id;
+      row->runs.push_back(r);
+    }
+  }
+}
+
 void FinishSampledRows(const ImageView& image, double intensity_scale, bool merge_small,
                        std::vector<SampledRow>* rows) {
   CheckInputImage(image, "image");
@@ -169,6 +213,20 @@ std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments,
   CheckInputImage(image, "image");
   std::vector<SampledRow> rows = MakeSampledRows(image.height, stride, first_row);
   for (const Segment& s : segments) CollectSampledRuns(s, stride, first_row, merge_small, &rows);
+  FinishSampledRows(image, intensity_scale, merge_small, &rows);
+  return rows;
+}
+
+std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments, const ImageView& image,
+                                           const std::vector<std::int32_t>& positions, double intensity_scale,
+                                           bool merge_small) {
+  CheckInputImage(image, "image");
+  for (std::int32_t y : positions)
+    if (y >= image.height)
+      throw InvalidArgument("sampled rows: row " + std::to_string(y) + " is outside the image of height " +
+                            std::to_string(image.height));
+  std::vector<SampledRow> rows = MakeSampledRows(positions);
+  for (const Segment& s : segments) CollectSampledRuns(s, merge_small, &rows);
   FinishSampledRows(image, intensity_scale, merge_small, &rows);
   return rows;
 }

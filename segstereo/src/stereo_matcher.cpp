@@ -222,8 +222,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   // 1-2. Segment both views and group small segments, one view per thread.
   const std::int64_t group_area = scanline && o.group_small ? so.min_segment_area : 0;
   const double iscale = IntensityScale(left, so);
-  const int stride = std::max(1, (height + o.sampled_rows - 1) / o.sampled_rows);
-  const int first = (height - 1 - (height - 1) / stride * stride) / 2;  // centre the sampled rows
+  const std::vector<std::int32_t> sampled = SampledRowPositions(height, o.sampled_rows);
   const double min_run = o.min_run_fraction * width;  // not rounded: the same fraction at every width
   Segmentation seg_left, seg_right;
   SegmentGroups lg;
@@ -238,7 +237,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
         const auto a1 = Clock::now();
         lg = GroupSmallSegments(seg_left.segments, group_area);
         if (scanline) {
-          lrows = ExtractSampledRows(seg_left.segments, left, stride, first, iscale);
+          lrows = ExtractSampledRows(seg_left.segments, left, sampled, iscale);
           RelabelRuns(lg.group_of, &lrows);
           AbsorbShortRuns(min_run, &lrows);
         }
@@ -249,12 +248,12 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
         if (stream_right) {
           std::vector<SegmentSummary> summaries;
           std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
-          rrows = MakeSampledRows(height, stride, first);
+          rrows = MakeSampledRows(sampled);
           LineSegmenter segmenter(right.width, right.channels, right.type, so_right, right.height);
           segmenter.SetCallback([&](Segment&& s) {
             summaries.push_back(Summarise(s));
             for (std::int32_t nb : s.earlier_neighbours) adjacency.emplace_back(nb, s.id);
-            CollectSampledRuns(s, stride, first, false, &rrows);
+            CollectSampledRuns(s, false, &rrows);
           });
           segmenter.PushRows(right);
           segmenter.Finish();
@@ -270,7 +269,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
         right_segments = static_cast<std::int64_t>(seg_right.segments.size());
         const auto b1 = Clock::now();
         if (scanline) {
-          rrows = ExtractSampledRows(seg_right.segments, right, stride, first, iscale);
+          rrows = ExtractSampledRows(seg_right.segments, right, sampled, iscale);
           RelabelRuns(GroupSmallSegments(seg_right.segments, group_area, /*describe=*/false).group_of, &rrows);
           AbsorbShortRuns(min_run, &rrows);
         }

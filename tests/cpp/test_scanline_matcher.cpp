@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <random>
@@ -7,6 +8,7 @@
 #include "segstereo/errors.hpp"
 #include "segstereo/scanline_matcher.hpp"
 #include "segstereo/segmenter.hpp"
+#include "segstereo/synth.hpp"
 
 namespace segstereo {
 namespace {
@@ -245,6 +247,60 @@ TEST(ScanlineMatcher, ExtractSampledRowsMeasuresTheImage) {
   seg.segments[0].spans.clear();
   EXPECT_THROW(ExtractSampledRows(seg.segments, img.view(), 4, 1, 1.0), InvalidArgument);
   EXPECT_THROW(ExtractSampledRows({}, img.view(), 0, 0, 1.0), InvalidArgument);
+}
+
+TEST(ScanlineMatcher, SampledRowPositionsAreEvenAndTheSameCountAtEveryHeight) {
+  for (int h : {1, 2, 7, 239, 240, 241, 479, 496, 992, 1984, 4156}) {
+    for (int n : {1, 3, 240}) {
+      const std::vector<std::int32_t> ys = SampledRowPositions(h, n);
+      ASSERT_EQ(ys.size(), static_cast<std::size_t>(std::min(h, n))) << h << " " << n;
+      for (std::size_t k = 0; k < ys.size(); ++k) {
+        EXPECT_GE(ys[k], 0);
+        EXPECT_LT(ys[k], h);
+        if (k > 0) {
+          EXPECT_GT(ys[k], ys[k - 1]);
+        }
+        // Centred in its share of the height: |y - (k + 0.5) h / n| < 1.
+        const double centre = (static_cast<double>(k) + 0.5) * h / static_cast<double>(ys.size());
+        EXPECT_LT(std::abs(ys[k] - centre), 1.0) << h << " " << n << " " << k;
+      }
+    }
+  }
+  EXPECT_EQ(SampledRowPositions(5, 240), (std::vector<std::int32_t>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(SampledRowPositions(12, 3), (std::vector<std::int32_t>{2, 6, 10}));
+  EXPECT_THROW(SampledRowPositions(0, 3), InvalidArgument);
+  EXPECT_THROW(SampledRowPositions(10, 0), InvalidArgument);
+  EXPECT_THROW(MakeSampledRows(std::vector<std::int32_t>{3, 3}), InvalidArgument);
+  EXPECT_THROW(MakeSampledRows(std::vector<std::int32_t>{-1}), InvalidArgument);
+}
+
+TEST(ScanlineMatcher, RowsAtPositionsEqualTheStrideRows) {
+  SynthOptions so;
+  so.width = 160;
+  so.height = 120;
+  so.seed = 4;
+  const SynthScene sc = RenderSynthScene(so);
+  SegmenterOptions seg_options;
+  seg_options.keep_spans = true;
+  seg_options.colour = true;
+  const Segmentation seg = SegmentImage(sc.left.view(), seg_options);
+  const auto a = ExtractSampledRows(seg.segments, sc.left.view(), 7, 3, 1.0);
+  std::vector<std::int32_t> ys;
+  for (int y = 3; y < 120; y += 7) ys.push_back(y);
+  const auto b = ExtractSampledRows(seg.segments, sc.left.view(), ys, 1.0);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t r = 0; r < a.size(); ++r) {
+    ASSERT_EQ(a[r].y, b[r].y);
+    ASSERT_EQ(a[r].runs.size(), b[r].runs.size());
+    for (std::size_t k = 0; k < a[r].runs.size(); ++k) {
+      EXPECT_EQ(a[r].runs[k].x0, b[r].runs[k].x0);
+      EXPECT_EQ(a[r].runs[k].segment, b[r].runs[k].segment);
+      EXPECT_EQ(a[r].runs[k].colour[0], b[r].runs[k].colour[0]);
+      EXPECT_EQ(a[r].runs[k].right, b[r].runs[k].right);
+    }
+  }
+  EXPECT_THROW(ExtractSampledRows(seg.segments, sc.left.view(), std::vector<std::int32_t>{5, 120}, 1.0),
+               InvalidArgument);
 }
 
 TEST(ScanlineMatcher, BadInputs) {

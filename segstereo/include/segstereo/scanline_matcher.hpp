@@ -48,6 +48,18 @@ std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments,
                                            int stride, int first_row, double intensity_scale,
                                            bool merge_small = false);
 
+// The rows the matcher samples: min(count, height) rows spread evenly over
+// the height, y_k = floor((2k + 1) * height / (2n)), k = 0 .. n-1 (distinct,
+// increasing, centred). The same count at every resolution, so the work of
+// the correspondence does not grow with the height. count >= 1.
+std::vector<std::int32_t> SampledRowPositions(int height, int count);
+
+// The sampled rows at the given positions (sorted, distinct, inside the
+// image); otherwise as above.
+std::vector<SampledRow> ExtractSampledRows(const std::vector<Segment>& segments, const ImageView& image,
+                                           const std::vector<std::int32_t>& rows, double intensity_scale,
+                                           bool merge_small = false);
+
 // Maps the run colours of `right` so that their per-channel mean and
 // standard deviation (weighted by run length) equal those of `left`: a gain
 // and offset between the cameras (exposure, white balance) then costs
@@ -61,6 +73,10 @@ void MatchColourStatistics(const std::vector<SampledRow>& left, std::vector<Samp
 std::vector<SampledRow> MakeSampledRows(int height, int stride, int first_row);
 void CollectSampledRuns(const Segment& segment, int stride, int first_row, bool merge_small,
                         std::vector<SampledRow>* rows);
+// The same for rows at any sorted, distinct positions (SampledRowPositions):
+// a segment's runs go to the rows among `rows` inside its row range.
+std::vector<SampledRow> MakeSampledRows(const std::vector<std::int32_t>& positions);
+void CollectSampledRuns(const Segment& segment, bool merge_small, std::vector<SampledRow>* rows);
 void FinishSampledRows(const ImageView& image, double intensity_scale, bool merge_small,
                        std::vector<SampledRow>* rows);
 

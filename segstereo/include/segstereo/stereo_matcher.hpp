@@ -48,9 +48,9 @@ struct MatcherOptions {
   Correspondence correspondence = Correspondence::kScanline;
   ScanlineOptions scanline;        // kScanline
   SegmentPlaneOptions segment_planes;  // kScanline
-  // kScanline: rows sampled over the image height (every
-  // ceil(height / sampled_rows)-th row), so the work does not grow with the
-  // resolution. >= 1.
+  // kScanline: rows sampled over the image height (min(sampled_rows,
+  // height) rows spread evenly, SampledRowPositions), so the work does not
+  // grow with the resolution. >= 1.
   int sampled_rows = 240;
   // kScanline: map the right view's run colours to the left's per-channel
   // mean and spread first (MatchColourStatistics), for cameras whose
