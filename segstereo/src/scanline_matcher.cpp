@@ -101,9 +101,32 @@ std::vector<SampledRow> MakeSampledRows(int height, int stride, int first_row) {
   return rows;
 }
 
-void CollectSampledRuns(const Segment& s, int stride, int first_row, bool merge_small, std::vector<SampledRow>* rows) {
+namespace {
+
+void CheckHasSpans(const Segment& s) {
   if (s.area > 0 && s.spans.empty())
     throw InvalidArgument("sampled rows: segment " + std::to_string(s.id) + " has no spans (segment with keep_spans)");
+}
+
+// The segment's spans on row->y (spans are sorted by (y, x0): binary search).
+void AppendRowSpans(const Segment& s, bool merge_small, SampledRow* row) {
+  const int y = row->y;
+  auto it = std::lower_bound(s.spans.begin(), s.spans.end(), y, [](const Span& sp, int yy) { return sp.y < yy; });
+  for (; it != s.spans.end() && it->y == y; ++it) {
+    RowRun r;
+    r.x0 = it->x0;
+    r.x1 = it->x1;
+    r.left = static_cast<float>(it->x0) - 0.5f;
+    r.right = static_cast<float>(it->x1) - 0.5f;
+    r.segment = merge_small && s.small ? -1 : s.id;
+    row->runs.push_back(r);
+  }
+}
+
+}  // namespace
+
+void CollectSampledRuns(const Segment& s, int stride, int first_row, bool merge_small, std::vector<SampledRow>* rows) {
+  CheckHasSpans(s);
   // Only the sampled rows inside [y0, y1]: spans are sorted by (y, x0), so
   // each sampled row's spans are found by binary search; most segments
   // cross no sampled row at all.
@@ -113,17 +136,7 @@ void CollectSampledRuns(const Segment& s, int stride, int first_row, bool merge_
     if (index >= rows->size())
       throw InvalidArgument("sampled rows: segment " + std::to_string(s.id) + " reaches row " + std::to_string(y) +
                             ", below the image");
-    auto it = std::lower_bound(s.spans.begin(), s.spans.end(), y,
-                               [](const Span& sp, int row) { return sp.y < row; });
-    for (; it != s.spans.end() && it->y == y; ++it) {
-      RowRun r;
-      r.x0 = it->x0;
-      r.x1 = it->x1;
-      r.left = static_cast<float>(it->x0) - 0.5f;
-      r.right = static_cast<float>(it->x1) - 0.5f;
-      r.segment = merge_small && s.small ? -1 : s.id;
-      (*rows)[index].runs.push_back(r);
-    }
+    AppendRowSpans(s, merge_small, &(*rows)[index]);
   }
 }
 
@@ -150,24 +163,12 @@ std::vector<SampledRow> MakeSampledRows(const std::vector<std::int32_t>& positio
 }
 
 void CollectSampledRuns(const Segment& s, bool merge_small, std::vector<SampledRow>* rows) {
-  if (s.area > 0 && s.spans.empty())
-    throw InvalidArgument("sampled rows: segment " + std::to_string(s.id) + " has no spans (segment with keep_spans)");
+  CheckHasSpans(s);
   // The sampled rows inside [y0, y1] (binary search: most segments cross none).
   auto row = std::lower_bound(rows->begin(), rows->end(), s.y0,
                               [](const SampledRow& r, int y) { return r.y < y; });
   for (; row != rows->end() && row->y <= s.y1; ++row) {
-    const int y = row->y;
-    auto it = std::lower_bound(s.spans.begin(), s.spans.end(), y,
-                               [](const Span& sp, int yy) { return sp.y < yy; });
-    for (; it != s.spans.end() && it->y == y; ++it) {
-      RowRun r;
-      r.x0 = it->x0;
-      r.x1 = it->x1;
-      r.left = static_cast<float>(it->x0) - 0.5f;
-      r.right = static_cast<float>(it->x1) - 0.5f;
-      r.segment = merge_small && s.small ? -1 : s.id;
-      row->runs.push_back(r);
-    }
+    AppendRowSpans(s, merge_small, &*row);
   }
 }
 
