@@ -64,8 +64,10 @@ def make_options(ndisp: float | None = None, min_disparity: float = 0.0, **optio
         target = opts if group is None else getattr(opts, group)
         try:
             setattr(target, name, value)
-        except TypeError as e:
-            raise TypeError(f"option {name!r}: {e}") from None
+        except TypeError:
+            # pybind11's message lists C++ signatures; say what the field holds.
+            want = type(getattr(target, name)).__name__
+            raise TypeError(f"option {name!r} must be of type {want}, got {type(value).__name__} ({value!r})") from None
         if group is not None:
             setattr(opts, group, target)  # pybind returns copies of nested structs
     opts.check()

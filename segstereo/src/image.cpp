@@ -51,15 +51,14 @@ void CheckInputImage(const ImageView& view, const char* what) {
 }
 
 void CheckSameShape(const ImageView& a, const ImageView& b, const char* what_a, const char* what_b) {
+  // Sizes as width x height x channels (numpy users think (H, W, C): say so).
+  const auto got = [&] { return ", got " + a.Describe() + " and " + b.Describe() + " (width x height x channels)"; };
   if (a.width != b.width || a.height != b.height)
-    throw InvalidArgument(std::string(what_a) + " and " + what_b + " must have the same size, got " +
-                          a.Describe() + " and " + b.Describe());
+    throw InvalidArgument(std::string(what_a) + " and " + what_b + " must have the same size" + got());
   if (a.channels != b.channels)
-    throw InvalidArgument(std::string(what_a) + " and " + what_b + " must have the same channel count, got " +
-                          a.Describe() + " and " + b.Describe());
+    throw InvalidArgument(std::string(what_a) + " and " + what_b + " must have the same channel count" + got());
   if (a.type != b.type)
-    throw InvalidArgument(std::string(what_a) + " and " + what_b + " must have the same pixel type, got " +
-                          a.Describe() + " and " + b.Describe());
+    throw InvalidArgument(std::string(what_a) + " and " + what_b + " must have the same pixel type" + got());
 }
 
 template <class T>

@@ -140,7 +140,7 @@ DisparityImage RunSgbm(const ImageView& left, const ImageView& right, const Sgbm
   options.Check();
   CheckInputImage(left, "RunSgbm: left");
   CheckInputImage(right, "RunSgbm: right");
-  CheckSameShape(left, right, "RunSgbm: left", "RunSgbm: right");
+  CheckSameShape(left, right, "RunSgbm: left", "right");
 
   double u16_factor = 1.0;
   const int used_channels = left.channels == 1 ? 1 : 3;

@@ -129,7 +129,7 @@ def test_bad_input_raises_clear_errors(pair):
         segstereo.match(pair.left, pair.right, sampled_rows=0)
     with pytest.raises(ValueError, match="correspondence"):
         segstereo.match(pair.left, pair.right, correspondence="magic")
-    with pytest.raises(TypeError):
+    with pytest.raises(TypeError, match="option 'sampled_rows' must be of type int, got str"):
         segstereo.match(pair.left, pair.right, sampled_rows="many")
     one = np.full((1, 1, 3), 9, np.uint8)
     assert segstereo.match(one, one).disparity.shape == (1, 1)
