@@ -226,7 +226,10 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
   // results are identical, with a fraction of the memory traffic.
   constexpr int kLocal = 4;
   constexpr int kSpan = 2 * kLocal + 2;
-  struct Scratch {
+  // One per worker, each on its own cache lines: `evaluations` is bumped on
+  // every cost evaluation, and two workers' scratch in one line would make
+  // the threads fight over it (false sharing).
+  struct alignas(64) Scratch {
     std::vector<int> base;
     std::vector<int> h;  // -1: outside the right view
     std::int64_t evaluations = 0;
