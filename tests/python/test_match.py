@@ -177,6 +177,7 @@ def test_demo_prints_both_methods(capsys):
     assert cli.main(["demo", "--width", "240", "--height", "180"]) == 0
     out = capsys.readouterr().out
     assert "segstereo" in out and "sgbm" in out and "mean" in out
+    assert "synthetic/synth_240x180_seed0" in out  # not the temporary folder's name
 
 
 def test_real_pair_beats_a_fronto_guess():

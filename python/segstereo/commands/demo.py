@@ -45,7 +45,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"segstereo demo: synthetic {args.width}x{args.height} scene (seed {args.seed}) in {args.keep}")
         return evaluate(args.keep)
     with tempfile.TemporaryDirectory(prefix="segstereo-demo-") as tmp:
-        path = os.path.join(tmp, f"synth_{args.width}x{args.height}_seed{args.seed}")
+        # Inside a "synthetic" folder, so that the table says synthetic/<scene>
+        # rather than the temporary folder's random name.
+        path = os.path.join(tmp, "synthetic", f"synth_{args.width}x{args.height}_seed{args.seed}")
         _synth.write_middlebury(s, path)
         print(f"segstereo demo: synthetic {args.width}x{args.height} scene (seed {args.seed}), "
               f"ndisp {s.ndisp}, exact ground truth")
