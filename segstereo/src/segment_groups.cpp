@@ -58,7 +58,16 @@ std::vector<std::int32_t> GroupRoots(const std::vector<SegmentSummary>& segments
   };
   // Adjacency between current groups (duplicates are harmless: they repeat
   // an offer); after every pass edges are renamed to their groups and those
-  // inside a group dropped, so later passes only see what is left.
+  // inside a group dropped, so later passes only see what is left. An edge
+  // between two large groups is dropped too: only small groups make offers,
+  // and a group's area never shrinks, so it could never matter again (after
+  // a few passes nearly every edge left is one; keeping them made the
+  // passes' cost mostly dead edges).
+  const auto live = [&](std::int32_t a, std::int32_t b) {
+    return acc[static_cast<std::size_t>(a)].area < min_area || acc[static_cast<std::size_t>(b)].area < min_area;
+  };
+  edges.erase(std::remove_if(edges.begin(), edges.end(), [&](const auto& e) { return !live(e.first, e.second); }),
+              edges.end());
   std::vector<std::int32_t> host(n, -1);
   std::vector<double> best(n, 0.0);
   std::vector<std::int32_t> merged;
@@ -98,7 +107,7 @@ std::vector<std::int32_t> GroupRoots(const std::vector<SegmentSummary>& segments
     std::size_t w = 0;
     for (const auto& e : edges) {
       const std::int32_t a = Find(parent, e.first), b = Find(parent, e.second);
-      if (a != b) edges[w++] = {a, b};
+      if (a != b && live(a, b)) edges[w++] = {a, b};
     }
     edges.resize(w);
   }
