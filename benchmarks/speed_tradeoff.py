@@ -34,6 +34,8 @@ VARIANTS = [
     ("default", {}),
     ("refine_min_step=0.5", {"refine_min_step": 0.5}),
     ("refine_min_step=1", {"refine_min_step": 1.0}),
+    ("select_samples=48", {"select_samples": 48}),
+    ("select_samples=32", {"select_samples": 32}),
     ("select_passes=1", {"select_passes": 1}),
     ("select_passes=1, refine_min_step=1", {"select_passes": 1, "refine_min_step": 1.0}),
     ("no local search (refine_area=-1)", {"refine_area": -1}),
@@ -63,7 +65,9 @@ def main(argv=None) -> int:
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--sgbm-repeats", type=int, default=3)
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--only", nargs="*", default=None, help="variant names to run (default: all)")
     args = p.parse_args(argv)
+    variants = [v for v in VARIANTS if args.only is None or v[0] in args.only]
 
     base = ss.load_scene(os.path.join(args.data, "middlebury2014_H", args.scene))
     big = ss.resize_scene(base, 2 * base.left.shape[1], 2 * base.left.shape[0])
@@ -74,10 +78,10 @@ def main(argv=None) -> int:
         t = time.perf_counter()
         ss.baselines.sgbm(big.left, big.right, int(big.ndisp))
         sgbm.append(time.perf_counter() - t)
-    seconds = {name: [] for name, _ in VARIANTS}
-    selection = {name: [] for name, _ in VARIANTS}
+    seconds = {name: [] for name, _ in variants}
+    selection = {name: [] for name, _ in variants}
     for k in range(args.repeats):
-        for name, opts in VARIANTS:
+        for name, opts in variants:
             t = time.perf_counter()
             r = ss.match(big.left, big.right, ndisp=big.ndisp, threads=args.threads, **opts)
             seconds[name].append(time.perf_counter() - t)
@@ -89,7 +93,7 @@ def main(argv=None) -> int:
     print("| settings | time [s] | selection [ms] | speed-up vs SGBM | training bad2.0 | "
           "training bad1.0 | 2014 Q bad2.0 | 2014 Q bad1.0 |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
-    for name, opts in VARIANTS:
+    for name, opts in variants:
         tr2, tr1 = mean_scores(args.data, TRAINING, opts)
         q2, q1 = mean_scores(args.data, TEST, opts)
         s = statistics.median(seconds[name])
