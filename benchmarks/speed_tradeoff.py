@@ -45,15 +45,17 @@ TRAINING = ["middlebury2005_2006_half", "middlebury2003_quarter", "middlebury200
 TEST = ["middlebury2014_Q"]
 
 
-def mean_scores(data: str, datasets: list[str], options: dict) -> tuple[float, float]:
+def load_all(data: str, datasets: list[str]) -> list:
+    return [ss.load_scene(path) for d in datasets for path in ss.list_scenes(os.path.join(data, d))]
+
+
+def mean_scores(scenes: list, options: dict) -> tuple[float, float]:
     bad2, bad1 = [], []
-    for d in datasets:
-        for path in ss.list_scenes(os.path.join(data, d)):
-            sc = ss.load_scene(path)
-            r = ss.match(sc.left, sc.right, ndisp=sc.ndisp, threads=1, **options)
-            e = ss.evaluate_scene(sc, r.disparity)
-            bad2.append(e.bad2_0)
-            bad1.append(e.bad1_0)
+    for sc in scenes:
+        r = ss.match(sc.left, sc.right, ndisp=sc.ndisp, threads=1, **options)
+        e = ss.evaluate_scene(sc, r.disparity)
+        bad2.append(e.bad2_0)
+        bad1.append(e.bad1_0)
     return statistics.mean(bad2), statistics.mean(bad1)
 
 
@@ -93,9 +95,10 @@ def main(argv=None) -> int:
     print("| settings | time [s] | selection [ms] | speed-up vs SGBM | training bad2.0 | "
           "training bad1.0 | 2014 Q bad2.0 | 2014 Q bad1.0 |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    training, test = load_all(args.data, TRAINING), load_all(args.data, TEST)  # once, for every variant
     for name, opts in variants:
-        tr2, tr1 = mean_scores(args.data, TRAINING, opts)
-        q2, q1 = mean_scores(args.data, TEST, opts)
+        tr2, tr1 = mean_scores(training, opts)
+        q2, q1 = mean_scores(test, opts)
         s = statistics.median(seconds[name])
         print(f"| {name} | {s:.3f} | {statistics.median(selection[name]):.0f} | {sgbm_s / s:.1f}x | "
               f"{tr2:.2f} | {tr1:.2f} | {q2:.2f} | {q1:.2f} |", flush=True)

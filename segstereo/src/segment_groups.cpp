@@ -66,8 +66,6 @@ std::vector<std::int32_t> GroupRoots(const std::vector<SegmentSummary>& segments
   const auto live = [&](std::int32_t a, std::int32_t b) {
     return acc[static_cast<std::size_t>(a)].area < min_area || acc[static_cast<std::size_t>(b)].area < min_area;
   };
-  edges.erase(std::remove_if(edges.begin(), edges.end(), [&](const auto& e) { return !live(e.first, e.second); }),
-              edges.end());
   std::vector<std::int32_t> host(n, -1);
   std::vector<double> best(n, 0.0);
   std::vector<std::int32_t> merged;
