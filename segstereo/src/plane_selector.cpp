@@ -192,93 +192,127 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
     }
   });
   const double outside = o.outside_cost * bits;
-  // Cost of unit i under plane p: mean census Hamming distance over its
-  // samples (robust to lighting), interpolated linearly between the two
-  // integer disparities around each sample's (which favours integers: fine
-  // to choose between planes, not to place them to a fraction of a pixel).
+  // Costs are computed on disparities in fixed point (1/256 px): the floor
+  // and the interpolation weight are then a shift and a mask, the sums are
+  // integers (no floating-point dependency chain), and a local-search move
+  // is an integer offset per sample, so undoing a move restores the exact
+  // previous disparities (and cost), which lets the search skip moves whose
+  // outcome is already known. 1/256 px is far below the precision any
+  // plane reaches.
+  constexpr int kFracBits = 8;
+  constexpr std::int64_t kOne = std::int64_t{1} << kFracBits;
+  constexpr double kFixedLimit = 1099511627776.0;  // 2^40 px: beyond any view, and no int64 overflow
+  auto to_fixed = [&](double d) {
+    return static_cast<std::int64_t>(std::llrint(std::clamp(d, -kFixedLimit, kFixedLimit) * static_cast<double>(kOne)));
+  };
+  const std::int64_t dmin = to_fixed(o.min_disparity), dmax = to_fixed(o.max_disparity);
+  // Cost of unit i: mean census Hamming distance over its samples (robust to
+  // lighting), interpolated linearly between the two integer disparities
+  // around each sample's (which favours integers: fine to choose between
+  // planes, not to place them to a fraction of a pixel). `sum` is in
+  // 1/256 distance units; samples whose correspondence leaves the right view
+  // cost `outside` each.
+  auto finish = [&](std::int64_t sum, std::int64_t out, std::size_t m) {
+    return (static_cast<double>(sum) / static_cast<double>(kOne) + static_cast<double>(out) * outside) /
+           static_cast<double>(std::max<std::size_t>(1, m));
+  };
+  // One sample's term at fixed-point disparity D, read from the census image
+  // (-1: the correspondence leaves the right view).
+  auto term = [&](const Sample& s, std::int64_t D) -> std::int64_t {
+    const std::int64_t dc = std::clamp(D, dmin, dmax);
+    const std::int64_t fl = dc >> kFracBits;  // arithmetic shift: floor, also below 0
+    const std::int64_t f = dc & (kOne - 1);
+    const std::int64_t x0 = s.x - fl;  // right pixel at disparity floor(d)
+    const std::int64_t x1 = x0 - 1;    // ... at floor(d) + 1
+    if (x1 < 0 || x0 >= w) return -1;
+    const std::uint32_t* row = cr.get() + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
+    return (kOne - f) * __builtin_popcount(s.census ^ row[x0]) + f * __builtin_popcount(s.census ^ row[x1]);
+  };
   auto cost = [&](std::size_t i, const Plane& p, std::int64_t* evaluations) {
-    double c = 0;
+    std::int64_t sum = 0, out = 0;
     for (std::size_t k = first[i]; k < first[i + 1]; ++k) {
       const Sample& s = samples[k];
-      const double d = std::clamp(p(s.x, s.y), o.min_disparity, o.max_disparity);
-      // Linear interpolation between the two integer disparities around d.
-      const double fl = std::floor(d);
-      const double f = d - fl;
-      const long x0 = s.x - static_cast<long>(fl);  // right pixel at disparity floor(d)
-      const long x1 = x0 - 1;                        // ... at floor(d) + 1
-      if (x1 < 0 || x0 >= w) {
-        c += outside;
-        continue;
-      }
-      const std::size_t row = static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
-      const std::uint32_t a = s.census;
-      c += (1.0 - f) * __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(x0)]) +
-           f * __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(x1)]);
+      const std::int64_t t = term(s, to_fixed(p(s.x, s.y)));
+      if (t < 0) ++out;
+      else sum += t;
     }
     ++*evaluations;
-    return c / static_cast<double>(std::max<std::size_t>(1, first[i + 1] - first[i]));
+    return finish(sum, out, first[i + 1] - first[i]);
   };
 
-  // The local search evaluates many small perturbations of one plane: the
-  // per-sample Hamming distances at the integer disparities around the base
-  // plane are read from the images once (kLocal on each side) and the
-  // perturbed costs interpolated from them; the same sums as cost(), so the
-  // results are identical, with a fraction of the memory traffic.
+  // The local search perturbs one plane many times. Its state per sample is
+  // the fixed-point disparity under the current plane; a move adds an
+  // integer offset per sample (constant for the offset moves, proportional
+  // to x - cx or y - cy for the slope moves). The fast path reads the
+  // Hamming distances at the integer disparities around the starting plane
+  // from the images once (kLocal on each side) and costs the moves from
+  // them; the reference path (wavefronts = false) reads the images every
+  // time. Both compute the same integers.
   constexpr int kLocal = 4;
   constexpr int kSpan = 2 * kLocal + 2;
   // One per worker, each on its own cache lines: `evaluations` is bumped on
   // every cost evaluation, and two workers' scratch in one line would make
   // the threads fight over it (false sharing).
   struct alignas(64) Scratch {
-    std::vector<int> base;
-    std::vector<int> h;  // -1: outside the right view
+    std::vector<std::int64_t> d;     // current fixed-point disparity per sample (unclamped)
+    std::vector<std::int64_t> base;  // integer disparity at the window's centre per sample
+    std::vector<std::int8_t> h;      // kSpan Hamming distances per sample; -1: outside the right view
+    std::vector<std::int64_t> tx, ty;  // the slope moves' offsets per sample at the current step
     std::int64_t evaluations = 0;
   };
+  const bool cached = o.wavefronts;
   auto load_local = [&](std::size_t i, const Plane& p, Scratch* sc) {
     const std::size_t m = first[i + 1] - first[i];
+    sc->d.resize(m);
     sc->base.resize(m);
-    sc->h.resize(m * kSpan);
+    sc->tx.resize(m);
+    sc->ty.resize(m);
+    if (cached) sc->h.resize(m * kSpan);
     for (std::size_t k = 0; k < m; ++k) {
       const Sample& s = samples[first[i] + k];
-      const int b = static_cast<int>(std::floor(std::clamp(p(s.x, s.y), o.min_disparity, o.max_disparity)));
+      sc->d[k] = to_fixed(p(s.x, s.y));
+      if (!cached) continue;
+      const std::int64_t b = std::clamp(sc->d[k], dmin, dmax) >> kFracBits;
       sc->base[k] = b;
-      const std::size_t row = static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
-      const std::uint32_t a = s.census;
+      const std::uint32_t* row = cr.get() + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
       for (int j = 0; j < kSpan; ++j) {
-        const long xr = s.x - static_cast<long>(b - kLocal + j);
+        const std::int64_t xr = s.x - (b - kLocal + j);
         sc->h[k * kSpan + static_cast<std::size_t>(j)] =
-            xr < 0 || xr >= w ? -1 : __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(xr)]);
+            static_cast<std::int8_t>(xr < 0 || xr >= w ? -1 : __builtin_popcount(s.census ^ row[xr]));
       }
     }
   };
-  auto local_cost = [&](std::size_t i, const Plane& p, Scratch* sc) {
-    double c = 0;
+  // Cost with every sample's disparity moved by sign * (t ? t[k] : tc).
+  auto local_cost = [&](std::size_t i, const std::int64_t* t, std::int64_t tc, std::int64_t sign, Scratch* sc) {
     const std::size_t m = first[i + 1] - first[i];
+    const Sample* smp = samples.data() + first[i];
+    std::int64_t sum = 0, out = 0;
     for (std::size_t k = 0; k < m; ++k) {
-      const Sample& s = samples[first[i] + k];
-      const double d = std::clamp(p(s.x, s.y), o.min_disparity, o.max_disparity);
-      const double fl = std::floor(d);
-      const double f = d - fl;
-      const long j = static_cast<long>(fl) - sc->base[k] + kLocal;
-      long h0, h1;
-      if (j >= 0 && j + 1 < kSpan) {
-        h0 = sc->h[k * kSpan + static_cast<std::size_t>(j)];
-        h1 = sc->h[k * kSpan + static_cast<std::size_t>(j) + 1];
-      } else {  // beyond the cached window: read the images
-        const long x0 = s.x - static_cast<long>(fl), x1 = x0 - 1;
-        const std::size_t row = static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
-        const std::uint32_t a = s.census;
-        h0 = x0 < 0 || x0 >= w ? -1 : __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(x0)]);
-        h1 = x1 < 0 || x1 >= w ? -1 : __builtin_popcount(a ^ cr[row + static_cast<std::size_t>(x1)]);
-      }
-      if (h0 < 0 || h1 < 0) {
-        c += outside;
+      const std::int64_t D = sc->d[k] + sign * (t ? t[k] : tc);
+      if (!cached) {
+        const std::int64_t v = term(smp[k], D);
+        if (v < 0) ++out;
+        else sum += v;
         continue;
       }
-      c += (1.0 - f) * static_cast<double>(h0) + f * static_cast<double>(h1);
+      const std::int64_t dc = std::clamp(D, dmin, dmax);
+      const std::int64_t j = (dc >> kFracBits) - sc->base[k] + kLocal;
+      if (static_cast<std::uint64_t>(j) >= static_cast<std::uint64_t>(kSpan - 1)) {
+        const std::int64_t v = term(smp[k], D);  // beyond the cached window: read the images
+        if (v < 0) ++out;
+        else sum += v;
+        continue;
+      }
+      const std::int8_t* h = sc->h.data() + k * kSpan + static_cast<std::size_t>(j);
+      if ((h[0] | h[1]) < 0) {
+        ++out;
+        continue;
+      }
+      const std::int64_t f = dc & (kOne - 1);
+      sum += (kOne - f) * h[0] + f * h[1];
     }
     ++sc->evaluations;
-    return c / static_cast<double>(std::max<std::size_t>(1, m));
+    return finish(sum, out, m);
   };
 
   std::vector<Plane>& pl = *planes;
@@ -327,36 +361,57 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
     // only for a clearly lower cost; the others for any real improvement.
     const double keep = reliable[i] && !changed[i] ? o.keep_ratio : 1.0 - o.refine_margin;
     const double ex = std::max(1, sg.width()), ey = std::max(1, sg.height());
+    const double cx = sg.cx(), cy = sg.cy();
+    const std::size_t m = first[i + 1] - first[i];
     load_local(i, pl[i], sc);
     for (double delta = o.refine_step; delta >= o.refine_min_step * 0.999; delta *= 0.5) {
+      // Moves 0-5: offset +-delta, slope in x by +-delta across the width and
+      // in y across the height (pivoting at the centroid).
+      const std::int64_t tc = to_fixed(delta);
+      for (std::size_t k = 0; k < m; ++k) {
+        const Sample& s = samples[first[i] + k];
+        sc->tx[k] = to_fixed(delta / ex * (s.x - cx));
+        sc->ty[k] = to_fixed(delta / ey * (s.y - cy));
+      }
+      // known[k] == version: move k was rejected in the current state, or
+      // undoes the last accepted move (back to a state with a higher cost),
+      // so it would be rejected again; the fast path skips it. The outcome
+      // is the plain search's.
+      int known[6] = {-1, -1, -1, -1, -1, -1};
+      int version = 0;
       bool improved = true;
       while (improved) {
         improved = false;
         for (int k = 0; k < 6; ++k) {
-          Plane q = pl[i];
-          const double sgn = k % 2 ? -1.0 : 1.0;
+          if (cached && known[k] == version) continue;
+          const std::int64_t sign = k % 2 ? -1 : 1;
+          const std::int64_t* t = k < 2 ? nullptr : k < 4 ? sc->tx.data() : sc->ty.data();
+          const double c = local_cost(i, t, tc, sign, sc);
+          if (!(c < own[i] * keep - 1e-9)) {
+            known[k] = version;
+            continue;
+          }
+          Plane& q = pl[i];
+          const double sd = static_cast<double>(sign) * delta;
           if (k < 2) {
-            q.c += sgn * delta;
+            q.c += sd;
           } else if (k < 4) {
-            // Slope in x by `delta` across the width, pivoting at the centroid.
-            const double da = sgn * delta / ex;
+            const double da = sd / ex;
             q.a += da;
-            q.c -= da * sg.cx();
+            q.c -= da * cx;
             q.fronto = false;
           } else {
-            const double db = sgn * delta / ey;
+            const double db = sd / ey;
             q.b += db;
-            q.c -= db * sg.cy();
+            q.c -= db * cy;
             q.fronto = false;
           }
-          const double c = local_cost(i, q, sc);
-          if (c < own[i] * keep - 1e-9) {
-            pl[i] = q;
-            own[i] = c;
-            changed[i] = 1;
-            changed_at[i] = clock;
-            improved = true;
-          }
+          for (std::size_t j = 0; j < m; ++j) sc->d[j] += sign * (t ? t[j] : tc);
+          own[i] = c;
+          changed[i] = 1;
+          changed_at[i] = clock;
+          improved = true;
+          known[k ^ 1] = ++version;
         }
       }
     }

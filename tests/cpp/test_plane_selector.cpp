@@ -128,8 +128,10 @@ TEST(PlaneSelector, PassesZeroChangesNothingAndBadInputThrows) {
   EXPECT_THROW(o.Check(), InvalidArgument);
 }
 
-// The wavefront schedule (in parallel or not) gives exactly the plain
-// one-at-a-time sweep's planes, costs and counts, for any thread count.
+// The wavefront schedule (in parallel or not, with the cached and pruned
+// local search) gives exactly the plain one-at-a-time sweep's planes (which
+// reads every cost from the images and evaluates every move), for any
+// thread count, with fewer cost evaluations.
 TEST(PlaneSelector, WavefrontsEqualThePlainSweepForAnyThreadCount) {
   for (unsigned seed : {2u, 7u}) {
     Fixture f = Make(seed);
@@ -156,7 +158,7 @@ TEST(PlaneSelector, WavefrontsEqualThePlainSweepForAnyThreadCount) {
       PlaneSelectorStats st;
       SelectPlanes(f.scene.left.view(), f.scene.right.view(), f.seg.segments, &f.groups, graph, reliable, o, &got,
                    &st, threads);
-      EXPECT_EQ(st.evaluations, ref_st.evaluations) << threads;
+      EXPECT_LT(st.evaluations, ref_st.evaluations) << threads;  // moves with a known outcome are skipped
       EXPECT_EQ(st.changed, ref_st.changed) << threads;
       for (std::size_t g = 0; g < n; ++g) {
         ASSERT_EQ(got[g].valid, ref[g].valid) << g;
