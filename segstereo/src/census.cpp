@@ -3,6 +3,13 @@
 #include <algorithm>
 #include <cstdlib>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+#if defined(__SSSE3__)
+#include <tmmintrin.h>
+#endif
+
 #include "segstereo/errors.hpp"
 
 namespace segstereo {
@@ -64,22 +71,69 @@ CensusPattern NamedCensus(const std::string& name) {
   throw InvalidArgument("unknown census pattern '" + name + "'; allowed: dense5x5, dense7x7, dense9x7, sparse9x7");
 }
 
+namespace {
+
+// Grey of 8-bit RGB pixels [x, x + 16k), 16 at a time (SSSE3 byte shuffles
+// split the interleaved channels); returns where it stopped.
+int GreyRgb8Fast(const std::uint8_t* row, int w, std::uint16_t* o) {
+  int x = 0;
+#if defined(__SSSE3__)
+  // Source byte of each lane from the three 16-byte loads (-1: none).
+  const __m128i r0 = _mm_setr_epi8(0, 3, 6, 9, 12, 15, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
+  const __m128i r1 = _mm_setr_epi8(-1, -1, -1, -1, -1, -1, 2, 5, 8, 11, 14, -1, -1, -1, -1, -1);
+  const __m128i r2 = _mm_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 1, 4, 7, 10, 13);
+  const __m128i g0 = _mm_setr_epi8(1, 4, 7, 10, 13, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
+  const __m128i g1 = _mm_setr_epi8(-1, -1, -1, -1, -1, 0, 3, 6, 9, 12, 15, -1, -1, -1, -1, -1);
+  const __m128i g2 = _mm_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 2, 5, 8, 11, 14);
+  const __m128i b0 = _mm_setr_epi8(2, 5, 8, 11, 14, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
+  const __m128i b1 = _mm_setr_epi8(-1, -1, -1, -1, -1, 1, 4, 7, 10, 13, -1, -1, -1, -1, -1, -1);
+  const __m128i b2 = _mm_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 0, 3, 6, 9, 12, 15);
+  const __m128i zero = _mm_setzero_si128(), two = _mm_set1_epi16(2);
+  for (; x + 16 <= w; x += 16) {
+    const std::uint8_t* p = row + 3 * static_cast<std::ptrdiff_t>(x);
+    const __m128i p0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+    const __m128i p1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16));
+    const __m128i p2 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 32));
+    const __m128i r = _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(p0, r0), _mm_shuffle_epi8(p1, r1)), _mm_shuffle_epi8(p2, r2));
+    const __m128i g = _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(p0, g0), _mm_shuffle_epi8(p1, g1)), _mm_shuffle_epi8(p2, g2));
+    const __m128i b = _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(p0, b0), _mm_shuffle_epi8(p1, b1)), _mm_shuffle_epi8(p2, b2));
+    auto half = [&](__m128i rr, __m128i gg, __m128i bb) {
+      const __m128i g2x = _mm_slli_epi16(gg, 1);
+      return _mm_srli_epi16(_mm_add_epi16(_mm_add_epi16(rr, g2x), _mm_add_epi16(bb, two)), 2);
+    };
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(o + x),
+                     half(_mm_unpacklo_epi8(r, zero), _mm_unpacklo_epi8(g, zero), _mm_unpacklo_epi8(b, zero)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(o + x + 8),
+                     half(_mm_unpackhi_epi8(r, zero), _mm_unpackhi_epi8(g, zero), _mm_unpackhi_epi8(b, zero)));
+  }
+#else
+  (void)row;
+  (void)w;
+  (void)o;
+#endif
+  return x;
+}
+
+}  // namespace
+
 void GreyRow(const ImageView& image, int y, std::uint16_t* o) {
   const int c = image.channels, w = image.width;
-  auto convert = [&](const auto* row) {
+  auto convert = [&](const auto* row, int x) {
     if (c == 1) {
-      for (int x = 0; x < w; ++x) o[x] = row[x];
+      for (; x < w; ++x) o[x] = row[x];
     } else {
-      for (int x = 0; x < w; ++x) {
+      for (; x < w; ++x) {
         const auto* p = row + static_cast<std::ptrdiff_t>(x) * c;
         o[x] = static_cast<std::uint16_t>((std::uint32_t{p[0]} + 2u * p[1] + p[2] + 2u) >> 2);
       }
     }
   };
-  if (image.type == PixelType::kU8)
-    convert(image.row<std::uint8_t>(y));
-  else
-    convert(image.row<std::uint16_t>(y));
+  if (image.type == PixelType::kU8) {
+    const std::uint8_t* row = image.row<std::uint8_t>(y);
+    convert(row, c == 3 ? GreyRgb8Fast(row, w, o) : 0);
+  } else {
+    convert(image.row<std::uint16_t>(y), 0);
+  }
 }
 
 Image<std::uint16_t> ToGrey16(const ImageView& image) {
@@ -160,29 +214,57 @@ void CensusRow(const std::uint16_t* const* rows, int width, const CensusPattern&
 
 void CensusRow32(const std::uint16_t* const* rows, int width, const CensusPattern& pattern, std::uint32_t* out,
                  std::vector<std::uint16_t>* scratch) {
-  if (pattern.pairs.size() > 32)
-    throw InvalidArgument("CensusRow32: pattern '" + pattern.name + "' has " + std::to_string(pattern.pairs.size()) +
+  const std::size_t n = pattern.pairs.size();
+  if (n > 32)
+    throw InvalidArgument("CensusRow32: pattern '" + pattern.name + "' has " + std::to_string(n) +
                           " comparisons; at most 32 fit");
-  // Bits 0-15 and 16-31 are built in separate 16-bit words (twice the
-  // lanes of 32-bit words in every vector step), then interleaved.
   const int w = width, rx = pattern.radius_x(), ry = pattern.radius_y();
   const std::size_t pw = static_cast<std::size_t>(w + 2 * rx);
-  const std::size_t pad_size = pw * static_cast<std::size_t>(2 * ry + 1);
-  scratch->resize(pad_size + 2 * static_cast<std::size_t>(w));
+  scratch->resize(pw * static_cast<std::size_t>(2 * ry + 1));
   std::uint16_t* pad = scratch->data();
   PadRowsInto(rows, w, rx, ry, pad);
-  std::uint16_t* lo = pad + pad_size;
-  std::uint16_t* hi = lo + w;
-  std::fill(lo, lo + 2 * static_cast<std::size_t>(w), std::uint16_t{0});
-  for (std::size_t k = 0; k < pattern.pairs.size(); ++k) {
+  // Biased by 0x8000, values compare as signed 16-bit integers in the
+  // order of the unsigned ones (SSE2 has only signed 16-bit compares).
+  for (std::size_t i = 0; i < scratch->size(); ++i) pad[i] = static_cast<std::uint16_t>(pad[i] ^ 0x8000u);
+  const std::uint16_t* pa[32];
+  const std::uint16_t* pb[32];
+  bool centred = true;  // every second point the centre (dense patterns): one load serves all pairs
+  for (std::size_t k = 0; k < n; ++k) {
     const CensusPair& p = pattern.pairs[k];
-    const std::uint16_t* a = pad + static_cast<std::size_t>(p.dy1 + ry) * pw + static_cast<std::size_t>(rx + p.dx1);
-    const std::uint16_t* b = pad + static_cast<std::size_t>(p.dy2 + ry) * pw + static_cast<std::size_t>(rx + p.dx2);
-    std::uint16_t* dst = k < 16 ? lo : hi;
-    const std::uint16_t bit = static_cast<std::uint16_t>(1u << (k % 16));
-    for (int x = 0; x < w; ++x) dst[x] = static_cast<std::uint16_t>(dst[x] | (a[x] < b[x] ? bit : 0));
+    pa[k] = pad + static_cast<std::size_t>(p.dy1 + ry) * pw + static_cast<std::size_t>(rx + p.dx1);
+    pb[k] = pad + static_cast<std::size_t>(p.dy2 + ry) * pw + static_cast<std::size_t>(rx + p.dx2);
+    centred = centred && p.dx2 == 0 && p.dy2 == 0;
   }
-  for (int x = 0; x < w; ++x) out[x] = std::uint32_t{lo[x]} | (std::uint32_t{hi[x]} << 16);
+  int x = 0;
+#if defined(__SSE2__)
+  // Eight pixels at a time, all comparisons in registers: bits 0-15 and
+  // 16-31 in two 16-bit words per pixel, interleaved into 32-bit words.
+  const std::size_t nlo = std::min<std::size_t>(n, 16);
+  __m128i bit[32];
+  for (std::size_t k = 0; k < n; ++k) bit[k] = _mm_set1_epi16(static_cast<short>(1u << (k % 16)));
+  auto load = [](const std::uint16_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
+  for (; x + 8 <= w; x += 8) {
+    __m128i lo = _mm_setzero_si128(), hi = _mm_setzero_si128();
+    if (centred) {
+      const __m128i c = load(pb[0] + x);
+      for (std::size_t k = 0; k < nlo; ++k) lo = _mm_or_si128(lo, _mm_and_si128(_mm_cmplt_epi16(load(pa[k] + x), c), bit[k]));
+      for (std::size_t k = nlo; k < n; ++k) hi = _mm_or_si128(hi, _mm_and_si128(_mm_cmplt_epi16(load(pa[k] + x), c), bit[k]));
+    } else {
+      for (std::size_t k = 0; k < nlo; ++k)
+        lo = _mm_or_si128(lo, _mm_and_si128(_mm_cmplt_epi16(load(pa[k] + x), load(pb[k] + x)), bit[k]));
+      for (std::size_t k = nlo; k < n; ++k)
+        hi = _mm_or_si128(hi, _mm_and_si128(_mm_cmplt_epi16(load(pa[k] + x), load(pb[k] + x)), bit[k]));
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x), _mm_unpacklo_epi16(lo, hi));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x + 4), _mm_unpackhi_epi16(lo, hi));
+  }
+#endif
+  for (; x < w; ++x) {  // the rest (and every pixel without SSE2)
+    std::uint32_t v = 0;
+    for (std::size_t k = 0; k < n; ++k)
+      if (static_cast<std::int16_t>(pa[k][x]) < static_cast<std::int16_t>(pb[k][x])) v |= std::uint32_t{1} << k;
+    out[x] = v;
+  }
 }
 
 std::uint64_t CensusPixel(const std::uint16_t* const* rows, int width, int x, const CensusPattern& pattern) {

@@ -49,6 +49,65 @@ TEST(Census, RowEqualsPixelDefinitionOnAwkwardSizes) {
   }
 }
 
+// The vectorised row census (8 pixels at a time, then a scalar tail) on the
+// full 16-bit range (values above 32767 catch a signed comparison) and on a
+// pattern whose pairs do not all compare with the centre.
+TEST(Census, Row32OnSixteenBitValuesAndPairsAwayFromTheCentre) {
+  CensusPattern odd;
+  odd.name = "odd";
+  for (int k = 0; k < 20; ++k) odd.pairs.push_back({(k % 5) - 2, (k / 5) % 3 - 1, 2 - (k % 4), 1 - (k % 3)});
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> u(0, 65535);
+  for (const CensusPattern& pat : {NamedCensus("dense5x5"), NamedCensus("sparse9x7"), odd}) {
+    for (int w : {1, 7, 8, 9, 23, 64, 77}) {
+      const int h = 6;
+      Image<std::uint16_t> grey(w, h);
+      for (std::size_t i = 0; i < grey.size(); ++i) grey.data()[i] = static_cast<std::uint16_t>(u(rng));
+      std::vector<std::uint16_t> scratch;
+      std::vector<const std::uint16_t*> rows;
+      std::vector<std::uint32_t> row32(static_cast<std::size_t>(w));
+      const int ry = pat.radius_y();
+      for (int y = 0; y < h; ++y) {
+        rows.clear();
+        for (int dy = -ry; dy <= ry; ++dy) rows.push_back(grey.row(std::clamp(y + dy, 0, h - 1)));
+        CensusRow32(rows.data(), w, pat, row32.data(), &scratch);
+        for (int x = 0; x < w; ++x)
+          ASSERT_EQ(row32[static_cast<std::size_t>(x)], CensusPixelReference(grey, x, y, pat))
+              << pat.name << " w " << w << " at " << x << "," << y;
+      }
+    }
+  }
+}
+
+// GreyRow (vectorised for 8-bit RGB) follows (r + 2g + b + 2) >> 2 at every
+// width and for every input kind.
+TEST(Census, GreyRowFollowsTheRuleAtEveryWidth) {
+  std::mt19937 rng(9);
+  for (int c : {1, 3, 4}) {
+    for (int w = 1; w <= 70; w += (w < 40 ? 1 : 7)) {
+      Image<std::uint8_t> img8 = RandomImage(w, 2, c, static_cast<unsigned>(w * 7 + c));
+      Image<std::uint16_t> img16(w, 2, c);
+      std::uniform_int_distribution<int> u(0, 65535);
+      for (std::size_t i = 0; i < img16.size(); ++i) img16.data()[i] = static_cast<std::uint16_t>(u(rng));
+      std::vector<std::uint16_t> out(static_cast<std::size_t>(w));
+      for (int y = 0; y < 2; ++y) {
+        GreyRow(img8.view(), y, out.data());
+        for (int x = 0; x < w; ++x) {
+          const std::uint32_t want = c == 1 ? img8.at(x, y, 0)
+                                            : (std::uint32_t{img8.at(x, y, 0)} + 2u * img8.at(x, y, 1) + img8.at(x, y, 2) + 2u) >> 2;
+          ASSERT_EQ(out[static_cast<std::size_t>(x)], want) << "u8 c " << c << " w " << w << " x " << x;
+        }
+        GreyRow(img16.view(), y, out.data());
+        for (int x = 0; x < w; ++x) {
+          const std::uint32_t want = c == 1 ? img16.at(x, y, 0)
+                                            : (std::uint32_t{img16.at(x, y, 0)} + 2u * img16.at(x, y, 1) + img16.at(x, y, 2) + 2u) >> 2;
+          ASSERT_EQ(out[static_cast<std::size_t>(x)], want) << "u16 c " << c << " w " << w << " x " << x;
+        }
+      }
+    }
+  }
+}
+
 TEST(Census, PatternsAndGrey) {
   EXPECT_EQ(DenseCensus(5, 5).pairs.size(), 24u);
   EXPECT_EQ(DenseCensus(9, 7).pairs.size(), 62u);
