@@ -203,7 +203,8 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
   constexpr std::int64_t kOne = std::int64_t{1} << kFracBits;
   constexpr double kFixedLimit = 1099511627776.0;  // 2^40 px: beyond any view, and no int64 overflow
   auto to_fixed = [&](double d) {
-    return static_cast<std::int64_t>(std::llrint(std::clamp(d, -kFixedLimit, kFixedLimit) * static_cast<double>(kOne)));
+    // Nearest, halves up (floor is inlined; llrint is a library call here).
+    return static_cast<std::int64_t>(std::floor(std::clamp(d, -kFixedLimit, kFixedLimit) * static_cast<double>(kOne) + 0.5));
   };
   const std::int64_t dmin = to_fixed(o.min_disparity), dmax = to_fixed(o.max_disparity);
   // Cost of unit i: mean census Hamming distance over its samples (robust to
