@@ -49,17 +49,19 @@ TEST(Census, RowEqualsPixelDefinitionOnAwkwardSizes) {
   }
 }
 
-// The vectorised row census (8 pixels at a time, then a scalar tail) on the
-// full 16-bit range (values above 32767 catch a signed comparison) and on a
-// pattern whose pairs do not all compare with the centre.
-TEST(Census, Row32OnSixteenBitValuesAndPairsAwayFromTheCentre) {
+// The vectorised row census (8 pixels at a time, then a scalar tail) on
+// 8-bit values and on the full 16-bit range
+// (values above 32767 catch a signed comparison), and on a pattern whose
+// pairs do not all compare with the centre.
+TEST(Census, Row32OnEightAndSixteenBitValuesAndPairsAwayFromTheCentre) {
   CensusPattern odd;
   odd.name = "odd";
   for (int k = 0; k < 20; ++k) odd.pairs.push_back({(k % 5) - 2, (k / 5) % 3 - 1, 2 - (k % 4), 1 - (k % 3)});
   std::mt19937 rng(5);
-  std::uniform_int_distribution<int> u(0, 65535);
+  for (int top : {255, 65535})
   for (const CensusPattern& pat : {NamedCensus("dense5x5"), NamedCensus("sparse9x7"), odd}) {
-    for (int w : {1, 7, 8, 9, 23, 64, 77}) {
+    std::uniform_int_distribution<int> u(0, top);
+    for (int w : {1, 7, 8, 9, 15, 16, 17, 23, 64, 77}) {
       const int h = 6;
       Image<std::uint16_t> grey(w, h);
       for (std::size_t i = 0; i < grey.size(); ++i) grey.data()[i] = static_cast<std::uint16_t>(u(rng));
@@ -73,7 +75,7 @@ TEST(Census, Row32OnSixteenBitValuesAndPairsAwayFromTheCentre) {
         CensusRow32(rows.data(), w, pat, row32.data(), &scratch);
         for (int x = 0; x < w; ++x)
           ASSERT_EQ(row32[static_cast<std::size_t>(x)], CensusPixelReference(grey, x, y, pat))
-              << pat.name << " w " << w << " at " << x << "," << y;
+              << pat.name << " values up to " << top << " w " << w << " at " << x << "," << y;
       }
     }
   }
