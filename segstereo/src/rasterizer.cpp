@@ -5,6 +5,7 @@
 #include <string>
 
 #include "segstereo/errors.hpp"
+#include "parallel.hpp"
 
 namespace segstereo {
 
@@ -24,6 +25,14 @@ void CheckSpan(const Span& s, int width, int height, std::int32_t id) {
                           ") outside the " + std::to_string(width) + "x" + std::to_string(height) + " image");
 }
 
+// The painter skips segments by their rows [y0, y1]: their spans must lie there.
+void CheckSpanRows(const Span& s, const Segment& seg) {
+  if (s.y < seg.y0 || s.y > seg.y1)
+    throw InvalidArgument("rasterizer: segment " + std::to_string(seg.id) + " has a span in row " +
+                          std::to_string(s.y) + ", outside its rows " + std::to_string(seg.y0) + ".." +
+                          std::to_string(seg.y1));
+}
+
 void CheckSizes(std::size_t segments, std::size_t values, const char* what) {
   if (segments != values)
     throw InvalidArgument(std::string("rasterizer: ") + what + " has " + std::to_string(values) +
@@ -33,23 +42,37 @@ void CheckSizes(std::size_t segments, std::size_t values, const char* what) {
 }  // namespace
 
 DisparityImage PaintDisparity(const std::vector<Segment>& segments, const std::vector<Plane>& planes, int width,
-                              int height, const RasterOptions& options) {
+                              int height, const RasterOptions& options, int threads) {
   options.Check();
   CheckSizes(segments.size(), planes.size(), "planes");
+  if (threads < 1) throw InvalidArgument("PaintDisparity: threads must be >= 1, got " + std::to_string(threads));
   DisparityImage out(width, height, 1, std::numeric_limits<float>::infinity());
   const double lo = options.min_disparity, hi = options.max_disparity;
-  for (std::size_t i = 0; i < segments.size(); ++i) {
-    const Plane& p = planes[i];
-    if (!p.valid) continue;
-    for (const Span& s : segments[i].spans) {
-      CheckSpan(s, width, height, segments[i].id);
-      float* row = out.row(s.y);
-      // Incremental evaluation along the span would accumulate rounding;
-      // a*x + (b*y + c) per pixel is exact enough and still vectorises.
-      const double base = p.b * s.y + p.c;
-      for (int x = s.x0; x < s.x1; ++x) row[x] = static_cast<float>(std::clamp(p.a * x + base, lo, hi));
+  // Threads paint bands of rows: each walks the segments whose rows meet its
+  // band and paints their spans in the band, so any input (even overlapping
+  // segments, where the later one wins) gives the one-thread image.
+  const int bands = std::max(1, std::min(threads, height));
+  detail::ParallelFor(bands, static_cast<std::size_t>(bands), [&](std::size_t b0, std::size_t b1, std::size_t) {
+    for (std::size_t b = b0; b < b1; ++b) {
+      const int y0 = static_cast<int>(static_cast<std::int64_t>(height) * static_cast<std::int64_t>(b) / bands);
+      const int y1 = static_cast<int>(static_cast<std::int64_t>(height) * static_cast<std::int64_t>(b + 1) / bands);
+      for (std::size_t i = 0; i < segments.size(); ++i) {
+        const Plane& p = planes[i];
+        const Segment& seg = segments[i];
+        if (!p.valid || seg.y1 < y0 || seg.y0 >= y1) continue;
+        for (const Span& s : seg.spans) {
+          CheckSpan(s, width, height, seg.id);
+          CheckSpanRows(s, seg);
+          if (s.y < y0 || s.y >= y1) continue;
+          float* row = out.row(s.y);
+          // Incremental evaluation along the span would accumulate rounding;
+          // a*x + (b*y + c) per pixel is exact enough and still vectorises.
+          const double base = p.b * s.y + p.c;
+          for (int x = s.x0; x < s.x1; ++x) row[x] = static_cast<float>(std::clamp(p.a * x + base, lo, hi));
+        }
+      }
     }
-  }
+  });
   return out;
 }
 

@@ -353,7 +353,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   RasterOptions ro;
   ro.min_disparity = o.min_disparity;
   ro.max_disparity = o.max_disparity;
-  result.disparity = PaintDisparity(ls, seg_planes, width, height, ro);
+  result.disparity = PaintDisparity(ls, seg_planes, width, height, ro, o.threads);
   if (o.keep_confidence) {
     std::vector<float> conf(ls.size(), 0.0f);
     for (std::size_t i = 0; i < ls.size(); ++i) {

@@ -57,6 +57,44 @@ TEST(Rasterizer, ClampsToTheSearchRange) {
   EXPECT_FLOAT_EQ(d.at(9, 0), 10.0f);
 }
 
+// Painting in bands of rows on several threads gives the one-thread image
+// bit for bit, also where segments overlap (the later one wins), and a bad
+// span throws from any thread.
+TEST(Rasterizer, ThreadsPaintTheOneThreadImage) {
+  std::vector<Segment> segs;
+  std::vector<Plane> planes;
+  for (int i = 0; i < 40; ++i) {
+    std::vector<Span> spans;
+    for (int y = i % 7; y < 23; y += 1 + i % 3) spans.push_back({y, (i * 5) % 17, (i * 5) % 17 + 3 + i % 9});
+    segs.push_back(MakeSegment(i, spans, {1, 1, 1}));
+    Plane p;
+    p.valid = i % 5 != 0;
+    p.a = 0.1 * (i % 4);
+    p.b = -0.05 * (i % 3);
+    p.c = 2.0 + i;
+    planes.push_back(p);
+  }
+  RasterOptions o;
+  const DisparityImage one = PaintDisparity(segs, planes, 30, 23, o, 1);
+  for (int threads : {2, 3, 8, 64}) {
+    const DisparityImage many = PaintDisparity(segs, planes, 30, 23, o, threads);
+    for (int y = 0; y < 23; ++y)
+      for (int x = 0; x < 30; ++x) {
+        const float a = one.at(x, y), b = many.at(x, y);
+        ASSERT_TRUE(a == b || (std::isinf(a) && std::isinf(b))) << threads << " at " << x << "," << y;
+      }
+  }
+  segs.push_back(MakeSegment(40, {{22, 0, 31}}, {1, 1, 1}));  // x1 beyond the width
+  planes.push_back(planes[1]);
+  EXPECT_THROW(PaintDisparity(segs, planes, 30, 23, o, 2), InvalidArgument);
+  EXPECT_THROW(PaintDisparity(segs, planes, 30, 23, o, 0), InvalidArgument);
+  segs.pop_back();
+  planes.pop_back();
+  segs.back().y1 = segs.back().y0;  // rows that do not hold its spans
+  EXPECT_THROW(PaintDisparity(segs, planes, 30, 23, o, 1), InvalidArgument);
+  EXPECT_THROW(PaintDisparity(segs, planes, 30, 23, o, 2), InvalidArgument);
+}
+
 TEST(Rasterizer, ValuesAndErrors) {
   std::vector<Segment> segs{MakeSegment(0, {{0, 0, 2}}, {1, 1, 1})};
   Image<float> v = PaintSegmentValues(segs, {0.5f}, 3, 1, -1.0f);

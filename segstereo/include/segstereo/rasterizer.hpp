@@ -23,9 +23,10 @@ struct RasterOptions {
 
 // Disparity at pixel centres, +inf for pixels of segments without a valid
 // plane. Segments need their spans (SegmenterOptions::keep_spans).
-// planes[i] belongs to segments[i].
+// planes[i] belongs to segments[i]. threads >= 2 paints bands of rows in
+// parallel; the image does not depend on it.
 DisparityImage PaintDisparity(const std::vector<Segment>& segments, const std::vector<Plane>& planes, int width,
-                              int height, const RasterOptions& options);
+                              int height, const RasterOptions& options, int threads = 1);
 
 // Paints a per-segment float value (e.g. confidence); `fill` elsewhere.
 Image<float> PaintSegmentValues(const std::vector<Segment>& segments, const std::vector<float>& values, int width,
