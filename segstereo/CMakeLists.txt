@@ -6,6 +6,7 @@ set(SEGSTEREO_SOURCES
   src/segment_matcher.cpp
   src/segment_graph.cpp
   src/rasterizer.cpp
+  src/span_table.cpp
   src/census.cpp
   src/refiner.cpp
   src/scanline_matcher.cpp

@@ -53,17 +53,21 @@ struct Sample {
 
 }  // namespace
 
-void SelectPlanes(const ImageView& left, const ImageView& right, const std::vector<Segment>& segments,
-                  const SegmentGroups* groups, const SegmentGraph& graph, const std::vector<bool>& reliable,
-                  const PlaneSelectorOptions& o, std::vector<Plane>* planes, PlaneSelectorStats* stats,
-                  int threads) {
+namespace {
+
+// The members' spans come from their Segments or from a SpanTable (table
+// set: groups must be set).
+void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::vector<Segment>* segments,
+                      const SpanTable* table, const SegmentGroups* groups, const SegmentGraph& graph,
+                      const std::vector<bool>& reliable, const PlaneSelectorOptions& o, std::vector<Plane>* planes,
+                      PlaneSelectorStats* stats, int threads) {
   o.Check();
   CheckInputImage(left, "left");
   CheckInputImage(right, "right");
   CheckSameShape(left, right, "left", "right");
-  const std::vector<Segment>& units = groups ? groups->groups : segments;
+  const std::vector<Segment>& units = groups ? groups->groups : *segments;
   const std::size_t n = units.size();
-  if (groups && groups->group_of.size() != segments.size())
+  if (groups && groups->group_of.size() != (table ? table->size() : segments->size()))
     throw InvalidArgument("SelectPlanes: the groups do not belong to these segments");
   if (planes->size() != n || reliable.size() != n || static_cast<std::size_t>(graph.vertex_count()) != n)
     throw InvalidArgument("SelectPlanes: planes, reliable and graph must have one entry per segment");
@@ -108,22 +112,30 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
       Sample* out = samples.data() + first[i];
       std::int64_t k = 0, seen = 0;
       std::int64_t next = m > 0 ? area / (2 * m) : 0;
-      auto take = [&](const Segment& sg) {
-        if (sg.area > 0 && sg.spans.empty())
-          throw InvalidArgument("SelectPlanes: segment " + std::to_string(sg.id) + " has no spans");
-        for (const Span& sp : sg.spans) {
-          const std::int64_t len = sp.x1 - sp.x0;
+      auto take_spans = [&](const Span* b, const Span* e) {
+        for (const Span* sp = b; sp != e; ++sp) {
+          const std::int64_t len = sp->x1 - sp->x0;
           while (k < m && next < seen + len) {
-            out[k] = {static_cast<std::int32_t>(sp.x0 + (next - seen)), sp.y, 0u};
+            out[k] = {static_cast<std::int32_t>(sp->x0 + (next - seen)), sp->y, 0u};
             ++k;
             next = ((2 * k + 1) * area) / (2 * m);
           }
           seen += len;
         }
       };
+      auto take = [&](const Segment& sg) {
+        if (sg.area > 0 && sg.spans.empty())
+          throw InvalidArgument("SelectPlanes: segment " + std::to_string(sg.id) + " has no spans");
+        take_spans(sg.spans.data(), sg.spans.data() + sg.spans.size());
+      };
       if (groups) {
-        for (std::int32_t j = groups->member_begin[i]; j < groups->member_begin[i + 1]; ++j)
-          take(segments[static_cast<std::size_t>(groups->members[static_cast<std::size_t>(j)])]);
+        for (std::int32_t j = groups->member_begin[i]; j < groups->member_begin[i + 1]; ++j) {
+          const std::size_t mi = static_cast<std::size_t>(groups->members[static_cast<std::size_t>(j)]);
+          if (table) take_spans(table->begin(mi), table->end(mi));
+          else take((*segments)[mi]);
+        }
+        if (table && area > 0 && seen == 0)
+          throw InvalidArgument("SelectPlanes: group " + std::to_string(i) + " has no spans in the span table");
       } else {
         take(units[i]);
       }
@@ -478,6 +490,21 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
   for (const Scratch& sc : scratch) st.evaluations += sc.evaluations;
   for (bool c : changed) st.changed += c;
   if (stats) *stats = st;
+}
+
+}  // namespace
+
+void SelectPlanes(const ImageView& left, const ImageView& right, const std::vector<Segment>& segments,
+                  const SegmentGroups* groups, const SegmentGraph& graph, const std::vector<bool>& reliable,
+                  const PlaneSelectorOptions& options, std::vector<Plane>* planes, PlaneSelectorStats* stats,
+                  int threads) {
+  SelectPlanesImpl(left, right, &segments, nullptr, groups, graph, reliable, options, planes, stats, threads);
+}
+
+void SelectPlanes(const ImageView& left, const ImageView& right, const SpanTable& spans, const SegmentGroups& groups,
+                  const SegmentGraph& graph, const std::vector<bool>& reliable, const PlaneSelectorOptions& options,
+                  std::vector<Plane>* planes, PlaneSelectorStats* stats, int threads) {
+  SelectPlanesImpl(left, right, nullptr, &spans, &groups, graph, reliable, options, planes, stats, threads);
 }
 
 }  // namespace segstereo

@@ -25,14 +25,6 @@ void CheckSpan(const Span& s, int width, int height, std::int32_t id) {
                           ") outside the " + std::to_string(width) + "x" + std::to_string(height) + " image");
 }
 
-// The painter skips segments by their rows [y0, y1]: their spans must lie there.
-void CheckSpanRows(const Span& s, const Segment& seg) {
-  if (s.y < seg.y0 || s.y > seg.y1)
-    throw InvalidArgument("rasterizer: segment " + std::to_string(seg.id) + " has a span in row " +
-                          std::to_string(s.y) + ", outside its rows " + std::to_string(seg.y0) + ".." +
-                          std::to_string(seg.y1));
-}
-
 void CheckSizes(std::size_t segments, std::size_t values, const char* what) {
   if (segments != values)
     throw InvalidArgument(std::string("rasterizer: ") + what + " has " + std::to_string(values) +
@@ -41,10 +33,10 @@ void CheckSizes(std::size_t segments, std::size_t values, const char* what) {
 
 }  // namespace
 
-DisparityImage PaintDisparity(const std::vector<Segment>& segments, const std::vector<Plane>& planes, int width,
-                              int height, const RasterOptions& options, int threads) {
+DisparityImage PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, int width, int height,
+                              const RasterOptions& options, int threads) {
   options.Check();
-  CheckSizes(segments.size(), planes.size(), "planes");
+  CheckSizes(table.size(), planes.size(), "planes");
   if (threads < 1) throw InvalidArgument("PaintDisparity: threads must be >= 1, got " + std::to_string(threads));
   DisparityImage out(width, height, 1, std::numeric_limits<float>::infinity());
   const double lo = options.min_disparity, hi = options.max_disparity;
@@ -56,19 +48,17 @@ DisparityImage PaintDisparity(const std::vector<Segment>& segments, const std::v
     for (std::size_t b = b0; b < b1; ++b) {
       const int y0 = static_cast<int>(static_cast<std::int64_t>(height) * static_cast<std::int64_t>(b) / bands);
       const int y1 = static_cast<int>(static_cast<std::int64_t>(height) * static_cast<std::int64_t>(b + 1) / bands);
-      for (std::size_t i = 0; i < segments.size(); ++i) {
+      for (std::size_t i = 0; i < table.size(); ++i) {
         const Plane& p = planes[i];
-        const Segment& seg = segments[i];
-        if (!p.valid || seg.y1 < y0 || seg.y0 >= y1) continue;
-        for (const Span& s : seg.spans) {
-          CheckSpan(s, width, height, seg.id);
-          CheckSpanRows(s, seg);
-          if (s.y < y0 || s.y >= y1) continue;
-          float* row = out.row(s.y);
+        if (!p.valid || table.y1[i] < y0 || table.y0[i] >= y1) continue;
+        for (const Span* s = table.begin(i); s != table.end(i); ++s) {
+          CheckSpan(*s, width, height, static_cast<std::int32_t>(i));
+          if (s->y < y0 || s->y >= y1) continue;
+          float* row = out.row(s->y);
           // Incremental evaluation along the span would accumulate rounding;
           // a*x + (b*y + c) per pixel is exact enough and still vectorises.
-          const double base = p.b * s.y + p.c;
-          for (int x = s.x0; x < s.x1; ++x) row[x] = static_cast<float>(std::clamp(p.a * x + base, lo, hi));
+          const double base = p.b * s->y + p.c;
+          for (int x = s->x0; x < s->x1; ++x) row[x] = static_cast<float>(std::clamp(p.a * x + base, lo, hi));
         }
       }
     }
@@ -76,16 +66,28 @@ DisparityImage PaintDisparity(const std::vector<Segment>& segments, const std::v
   return out;
 }
 
+DisparityImage PaintDisparity(const std::vector<Segment>& segments, const std::vector<Plane>& planes, int width,
+                              int height, const RasterOptions& options, int threads) {
+  CheckSizes(segments.size(), planes.size(), "planes");
+  return PaintDisparity(MakeSpanTable(segments), planes, width, height, options, threads);
+}
+
+Image<float> PaintSegmentValues(const SpanTable& table, const std::vector<float>& values, int width, int height,
+                                float fill) {
+  CheckSizes(table.size(), values.size(), "values");
+  Image<float> out(width, height, 1, fill);
+  for (std::size_t i = 0; i < table.size(); ++i)
+    for (const Span* s = table.begin(i); s != table.end(i); ++s) {
+      CheckSpan(*s, width, height, static_cast<std::int32_t>(i));
+      std::fill(out.row(s->y) + s->x0, out.row(s->y) + s->x1, values[i]);
+    }
+  return out;
+}
+
 Image<float> PaintSegmentValues(const std::vector<Segment>& segments, const std::vector<float>& values, int width,
                                 int height, float fill) {
   CheckSizes(segments.size(), values.size(), "values");
-  Image<float> out(width, height, 1, fill);
-  for (std::size_t i = 0; i < segments.size(); ++i)
-    for (const Span& s : segments[i].spans) {
-      CheckSpan(s, width, height, segments[i].id);
-      std::fill(out.row(s.y) + s.x0, out.row(s.y) + s.x1, values[i]);
-    }
-  return out;
+  return PaintSegmentValues(MakeSpanTable(segments), values, width, height, fill);
 }
 
 }  // namespace segstereo

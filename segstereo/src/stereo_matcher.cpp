@@ -8,6 +8,7 @@
 
 #include "segstereo/errors.hpp"
 #include "segstereo/segment_groups.hpp"
+#include "segstereo/span_table.hpp"
 #include "parallel.hpp"
 
 namespace segstereo {
@@ -226,6 +227,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   const double min_run = o.min_run_fraction * width;  // not rounded: the same fraction at every width
   Segmentation seg_left, seg_right;
   SegmentGroups lg;
+  SpanTable left_spans;  // what selection and painting read of the left segments
   std::vector<SampledRow> lrows, rrows;
   std::int64_t right_segments = 0;
   double seg_ms[2] = {0, 0};  // per view
@@ -241,6 +243,11 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
           RelabelRuns(lg.group_of, &lrows);
           AbsorbShortRuns(min_run, &lrows);
         }
+        left_spans = MakeSpanTable(seg_left.segments);
+        // From here on the scanline path reads only the span table: the
+        // Segments (most of the left view's memory) go now, unless labels
+        // are asked for.
+        if (scanline && !o.keep_labels) std::vector<Segment>().swap(seg_left.segments);
         seg_ms[0] = Ms(a0, a1);
       },
       [&] {
@@ -341,28 +348,29 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     pso.min_disparity = o.min_disparity;
     pso.max_disparity = std::isfinite(o.max_disparity) ? o.max_disparity : 1e30;
     PlaneSelectorStats pss;
-    SelectPlanes(left, right, ls, &lg, graph, up.reliable, pso, &fill.planes, &pss, o.threads);
+    SelectPlanes(left, right, left_spans, lg, graph, up.reliable, pso, &fill.planes, &pss, o.threads);
     result.stats.selection_evaluations = pss.evaluations;
   }
   if (scanline && o.smoothing.passes > 0) SmoothPlanes(lg.groups, graph, support, o.smoothing, o.plane, &fill.planes);
   const auto t5 = Clock::now();
 
   // 5. Dense disparity (each segment painted with its group's plane).
-  std::vector<Plane> seg_planes(ls.size());
-  for (std::size_t i = 0; i < ls.size(); ++i) seg_planes[i] = fill.planes[static_cast<std::size_t>(lg.group_of[i])];
+  const std::size_t nl = left_spans.size();  // left segments
+  std::vector<Plane> seg_planes(nl);
+  for (std::size_t i = 0; i < nl; ++i) seg_planes[i] = fill.planes[static_cast<std::size_t>(lg.group_of[i])];
   RasterOptions ro;
   ro.min_disparity = o.min_disparity;
   ro.max_disparity = o.max_disparity;
-  result.disparity = PaintDisparity(ls, seg_planes, width, height, ro, o.threads);
+  result.disparity = PaintDisparity(left_spans, seg_planes, width, height, ro, o.threads);
   if (o.keep_confidence) {
-    std::vector<float> conf(ls.size(), 0.0f);
-    for (std::size_t i = 0; i < ls.size(); ++i) {
+    std::vector<float> conf(nl, 0.0f);
+    for (std::size_t i = 0; i < nl; ++i) {
       const std::size_t g = static_cast<std::size_t>(lg.group_of[i]);
       if (!fill.planes[g].valid) continue;
       // Own plane: high; filled: decays with the path cost to its source.
       conf[i] = up.reliable[g] ? 1.0f : static_cast<float>(0.5 / (1.0 + fill.cost[g] / 20.0));
     }
-    result.confidence = PaintSegmentValues(ls, conf, width, height, 0.0f);
+    result.confidence = PaintSegmentValues(left_spans, conf, width, height, 0.0f);
   }
   if (o.keep_labels) {
     result.labels = PaintLabels(ls, width, height);
@@ -398,7 +406,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   const auto t8 = Clock::now();
 
   MatcherStats& st = result.stats;
-  st.left_segments = static_cast<std::int64_t>(ls.size());
+  st.left_segments = static_cast<std::int64_t>(nl);
   st.right_segments = right_segments;
   st.left_groups = static_cast<std::int64_t>(nu);
   st.matchable = mstats.matchable;
@@ -411,9 +419,9 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     else ++st.unfilled;
   }
   result.group = lg.group_of;
-  result.reliable.resize(ls.size());
-  result.plane_source.resize(ls.size());
-  for (std::size_t i = 0; i < ls.size(); ++i) {
+  result.reliable.resize(nl);
+  result.plane_source.resize(nl);
+  for (std::size_t i = 0; i < nl; ++i) {
     const std::size_t g = static_cast<std::size_t>(lg.group_of[i]);
     result.reliable[i] = up.reliable[g];
     result.plane_source[i] = fill.source[g];

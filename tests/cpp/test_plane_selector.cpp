@@ -171,5 +171,38 @@ TEST(PlaneSelector, WavefrontsEqualThePlainSweepForAnyThreadCount) {
   }
 }
 
+// The span-table overload (the matcher's, once the Segments are freed) gives
+// the Segment overload's planes; a table without a group's spans throws.
+TEST(PlaneSelector, SpanTableGivesTheSegmentsPlanes) {
+  Fixture f = Make(4);
+  const std::size_t n = f.groups.groups.size();
+  SegmentGraph graph(f.groups.groups, SegmentGraphOptions{});
+  std::vector<Plane> start = f.truth;
+  std::vector<bool> reliable(n, true);
+  for (std::size_t g = 0; g < n; g += 2) {
+    start[g].c -= 4.0;
+    reliable[g] = false;
+  }
+  PlaneSelectorOptions o;
+  std::vector<Plane> a = start, b = start;
+  PlaneSelectorStats sa, sb;
+  SelectPlanes(f.scene.left.view(), f.scene.right.view(), f.seg.segments, &f.groups, graph, reliable, o, &a, &sa, 2);
+  const SpanTable table = MakeSpanTable(f.seg.segments);
+  SelectPlanes(f.scene.left.view(), f.scene.right.view(), table, f.groups, graph, reliable, o, &b, &sb, 2);
+  ASSERT_GT(sa.changed, 0);
+  EXPECT_EQ(sa.evaluations, sb.evaluations);
+  for (std::size_t g = 0; g < n; ++g) {
+    ASSERT_EQ(a[g].valid, b[g].valid) << g;
+    ASSERT_EQ(a[g].a, b[g].a) << g;
+    ASSERT_EQ(a[g].b, b[g].b) << g;
+    ASSERT_EQ(a[g].c, b[g].c) << g;
+  }
+  SpanTable empty = table;
+  empty.spans.clear();
+  for (auto& off : empty.offset) off = 0;
+  EXPECT_THROW(SelectPlanes(f.scene.left.view(), f.scene.right.view(), empty, f.groups, graph, reliable, o, &b),
+               InvalidArgument);
+}
+
 }  // namespace
 }  // namespace segstereo

@@ -88,11 +88,17 @@ TEST(Rasterizer, ThreadsPaintTheOneThreadImage) {
   planes.push_back(planes[1]);
   EXPECT_THROW(PaintDisparity(segs, planes, 30, 23, o, 2), InvalidArgument);
   EXPECT_THROW(PaintDisparity(segs, planes, 30, 23, o, 0), InvalidArgument);
+  // The span table paints what the segments paint.
   segs.pop_back();
   planes.pop_back();
-  segs.back().y1 = segs.back().y0;  // rows that do not hold its spans
-  EXPECT_THROW(PaintDisparity(segs, planes, 30, 23, o, 1), InvalidArgument);
-  EXPECT_THROW(PaintDisparity(segs, planes, 30, 23, o, 2), InvalidArgument);
+  const SpanTable table = MakeSpanTable(segs);
+  ASSERT_EQ(table.size(), segs.size());
+  const DisparityImage from_table = PaintDisparity(table, planes, 30, 23, o, 2);
+  for (int y = 0; y < 23; ++y)
+    for (int x = 0; x < 30; ++x) {
+      const float a = one.at(x, y), b = from_table.at(x, y);
+      ASSERT_TRUE(a == b || (std::isinf(a) && std::isinf(b))) << x << "," << y;
+    }
 }
 
 TEST(Rasterizer, ValuesAndErrors) {

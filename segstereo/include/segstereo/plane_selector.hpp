@@ -15,6 +15,7 @@
 #include "segstereo/segment.hpp"
 #include "segstereo/segment_graph.hpp"
 #include "segstereo/segment_groups.hpp"
+#include "segstereo/span_table.hpp"
 
 namespace segstereo {
 
@@ -78,5 +79,11 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
                   const SegmentGroups* groups, const SegmentGraph& graph, const std::vector<bool>& reliable,
                   const PlaneSelectorOptions& options, std::vector<Plane>* planes,
                   PlaneSelectorStats* stats = nullptr, int threads = 1);
+
+// The same with the groups' members' spans from a span table (entry i:
+// segment i), the Segments themselves no longer needed. Identical planes.
+void SelectPlanes(const ImageView& left, const ImageView& right, const SpanTable& spans, const SegmentGroups& groups,
+                  const SegmentGraph& graph, const std::vector<bool>& reliable, const PlaneSelectorOptions& options,
+                  std::vector<Plane>* planes, PlaneSelectorStats* stats = nullptr, int threads = 1);
 
 }  // namespace segstereo

@@ -8,6 +8,7 @@
 #include "segstereo/image.hpp"
 #include "segstereo/plane_fit.hpp"
 #include "segstereo/segment.hpp"
+#include "segstereo/span_table.hpp"
 
 namespace segstereo {
 
@@ -23,12 +24,17 @@ struct RasterOptions {
 
 // Disparity at pixel centres, +inf for pixels of segments without a valid
 // plane. Segments need their spans (SegmenterOptions::keep_spans).
-// planes[i] belongs to segments[i]. threads >= 2 paints bands of rows in
-// parallel; the image does not depend on it.
+// planes[i] belongs to segments[i] (table entry i). Where segments overlap
+// the later one wins. threads >= 2 paints bands of rows in parallel; the
+// image does not depend on it.
+DisparityImage PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, int width, int height,
+                              const RasterOptions& options, int threads = 1);
 DisparityImage PaintDisparity(const std::vector<Segment>& segments, const std::vector<Plane>& planes, int width,
                               int height, const RasterOptions& options, int threads = 1);
 
 // Paints a per-segment float value (e.g. confidence); `fill` elsewhere.
+Image<float> PaintSegmentValues(const SpanTable& table, const std::vector<float>& values, int width, int height,
+                                float fill);
 Image<float> PaintSegmentValues(const std::vector<Segment>& segments, const std::vector<float>& values, int width,
                                 int height, float fill);
 
