@@ -21,67 +21,58 @@ std::int32_t Find(std::vector<std::int32_t>& parent, std::int32_t x) {
   return x;
 }
 
-// The grouping passes on what they need of the segments; returns each
-// segment's union-find root. `edges` (adjacent pairs) is consumed.
-std::vector<std::int32_t> GroupRoots(const std::vector<SegmentSummary>& segments,
-                                     std::vector<std::pair<std::int32_t, std::int32_t>> edges, std::int64_t min_area) {
-  const std::size_t n = segments.size();
-  // Passes: every group still below min_area links to its host, the
-  // neighbouring group closest in mean colour (ties: larger area, then lower
-  // id). A group links out at most once per pass and large groups never do,
-  // so a group ends with at most one large segment. Each pass at least halves
-  // the small groups that have a neighbour; a few passes leave only isolated ones.
-  std::vector<std::int32_t> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  struct Acc {
-    std::int64_t area = 0;
-    double sum[kMaxChannels] = {0, 0, 0};
-  };
-  std::vector<Acc> acc(n);
-  int channels = n ? segments[0].channels : 1;
-  for (std::size_t i = 0; i < n; ++i) {
-    acc[i].area = segments[i].area;
-    for (int c = 0; c < kMaxChannels; ++c) acc[i].sum[c] = static_cast<double>(segments[i].sum[static_cast<std::size_t>(c)]);
-    channels = std::min(channels, segments[i].channels);
-  }
-  // Mean colour per group, refreshed for merged groups after each pass.
-  std::vector<std::array<double, kMaxChannels>> mean(n);
+// A merge keeps the smaller root, and path halving only points nodes lower,
+// so parent[i] <= i: one ascending sweep points every node at its root.
+void Flatten(std::vector<std::int32_t>& parent) {
+  for (std::size_t i = 0; i < parent.size(); ++i)
+    parent[i] = parent[static_cast<std::size_t>(parent[i])];
+}
+
+using Edges = std::vector<std::pair<std::int32_t, std::int32_t>>;
+
+// What an offer reads of either side, in one half cache line (the passes
+// are bound by these random reads).
+struct GroupState {
+  double mean[kMaxChannels] = {0, 0, 0};
+  std::int64_t area = 0;
+};
+struct Offer {
+  double best = 0;
+  std::int32_t host = -1;
+};
+
+// The passes of GroupRoots over `channels` colour channels (C: the number, or
+// -1 for any other; a fixed count unrolls the distance).
+template <int C>
+void GroupPasses(std::vector<GroupState>& gs, std::vector<std::array<double, kMaxChannels>>& sum, int channels,
+                 Edges& edges, std::int64_t min_area, std::vector<std::int32_t>& parent) {
+  const std::size_t n = gs.size();
+  GroupState* const g = gs.data();
+  const int nc = C >= 0 ? C : channels;
   auto refresh = [&](std::size_t r) {
     for (int c = 0; c < kMaxChannels; ++c)
-      mean[r][static_cast<std::size_t>(c)] = acc[r].sum[c] / static_cast<double>(std::max<std::int64_t>(1, acc[r].area));
+      g[r].mean[c] = sum[r][static_cast<std::size_t>(c)] / static_cast<double>(std::max<std::int64_t>(1, g[r].area));
   };
-  for (std::size_t i = 0; i < n; ++i) refresh(i);
-  auto dist = [&](std::size_t a, std::size_t b) {
-    double d = 0;
-    for (int c = 0; c < channels; ++c) d += std::abs(mean[a][static_cast<std::size_t>(c)] - mean[b][static_cast<std::size_t>(c)]);
-    return d;
-  };
-  // Adjacency between current groups (duplicates are harmless: they repeat
-  // an offer); after every pass edges are renamed to their groups and those
-  // inside a group dropped, so later passes only see what is left. An edge
-  // between two large groups is dropped too: only small groups make offers,
-  // and a group's area never shrinks, so it could never matter again (after
-  // a few passes nearly every edge left is one; keeping them made the
-  // passes' cost mostly dead edges).
-  const auto live = [&](std::int32_t a, std::int32_t b) {
-    return acc[static_cast<std::size_t>(a)].area < min_area || acc[static_cast<std::size_t>(b)].area < min_area;
-  };
-  std::vector<std::int32_t> host(n, -1);
-  std::vector<double> best(n, 0.0);
+  std::vector<Offer> offers(n);
+  Offer* const off = offers.data();
   std::vector<std::int32_t> merged;
   for (int pass = 0; pass < 16 && !edges.empty(); ++pass) {
-    std::fill(host.begin(), host.end(), -1);
+    std::fill(offers.begin(), offers.end(), Offer{});
     bool any = false;
+    // Each small group's host is the minimum over its edges of (distance,
+    // larger area, lower id): the order of the offers does not matter.
     auto offer = [&](std::int32_t r, std::int32_t h) {
-      const std::size_t ri = static_cast<std::size_t>(r), hi = static_cast<std::size_t>(h);
-      if (acc[ri].area >= min_area) return;
-      const double d = dist(ri, hi);
-      const std::int32_t cur = host[ri];
-      if (cur < 0 || d < best[ri] ||
-          (d == best[ri] && (acc[hi].area > acc[static_cast<std::size_t>(cur)].area ||
-                             (acc[hi].area == acc[static_cast<std::size_t>(cur)].area && h < cur)))) {
-        host[ri] = h;
-        best[ri] = d;
+      const GroupState& a = g[r];
+      if (a.area >= min_area) return;
+      const GroupState& b = g[h];
+      double d = 0;
+      for (int c = 0; c < nc; ++c) d += std::abs(a.mean[c] - b.mean[c]);
+      Offer& o = off[r];
+      const std::int32_t cur = o.host;
+      if (cur < 0 || d < o.best ||
+          (d == o.best && (b.area > g[cur].area || (b.area == g[cur].area && h < cur)))) {
+        o.host = h;
+        o.best = d;
       }
     };
     for (const auto& [a, b] : edges) {
@@ -89,27 +80,61 @@ std::vector<std::int32_t> GroupRoots(const std::vector<SegmentSummary>& segments
       offer(b, a);
     }
     for (std::size_t r = 0; r < n; ++r) {
-      if (host[r] < 0) continue;
-      const std::int32_t a = Find(parent, static_cast<std::int32_t>(r)), b = Find(parent, host[r]);
+      if (off[r].host < 0) continue;
+      const std::int32_t a = Find(parent, static_cast<std::int32_t>(r)), b = Find(parent, off[r].host);
       if (a == b) continue;
       const std::int32_t keep = std::min(a, b), drop = std::max(a, b);
       parent[static_cast<std::size_t>(drop)] = keep;
-      acc[static_cast<std::size_t>(keep)].area += acc[static_cast<std::size_t>(drop)].area;
-      for (int c = 0; c < kMaxChannels; ++c) acc[static_cast<std::size_t>(keep)].sum[c] += acc[static_cast<std::size_t>(drop)].sum[c];
+      g[keep].area += g[drop].area;
+      for (int c = 0; c < kMaxChannels; ++c)
+        sum[static_cast<std::size_t>(keep)][static_cast<std::size_t>(c)] += sum[static_cast<std::size_t>(drop)][static_cast<std::size_t>(c)];
       merged.push_back(keep);
       any = true;
     }
     if (!any) break;
-    for (std::int32_t r : merged) refresh(static_cast<std::size_t>(Find(parent, r)));
+    Flatten(parent);
+    for (std::int32_t r : merged) refresh(static_cast<std::size_t>(parent[static_cast<std::size_t>(r)]));
     merged.clear();
+    // Edges renamed to their groups; those inside a group dropped, and
+    // those between two large groups: only small groups make offers, and a
+    // group's area never shrinks, so such an edge could never matter again.
+    const std::int32_t* const p = parent.data();
     std::size_t w = 0;
     for (const auto& e : edges) {
-      const std::int32_t a = Find(parent, e.first), b = Find(parent, e.second);
-      if (a != b && live(a, b)) edges[w++] = {a, b};
+      const std::int32_t a = p[e.first], b = p[e.second];
+      if (a != b && (g[a].area < min_area || g[b].area < min_area)) edges[w++] = {a, b};
     }
     edges.resize(w);
   }
-  for (std::size_t i = 0; i < n; ++i) parent[i] = Find(parent, static_cast<std::int32_t>(i));
+  Flatten(parent);
+}
+
+// The grouping passes on what they need of the segments (source(i, state,
+// sum) fills segment i's area and sums and returns its channels); returns
+// each segment's root. `edges` (adjacent pairs) is consumed.
+template <class Source>
+std::vector<std::int32_t> GroupRoots(std::size_t n, const Source& source, Edges& edges, std::int64_t min_area) {
+  // Passes: every group still below min_area links to its host, the
+  // neighbouring group closest in mean colour (ties: larger area, then lower
+  // id). A group links out at most once per pass and large groups never do,
+  // so a group ends with at most one large segment. Each pass at least halves
+  // the small groups that have a neighbour; a few passes leave only isolated ones.
+  std::vector<std::int32_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<GroupState> gs(n);
+  std::vector<std::array<double, kMaxChannels>> sum(n);
+  int channels = 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int ch = source(i, gs[i], sum[i]);
+    channels = i == 0 ? ch : std::min(channels, ch);
+    for (int c = 0; c < kMaxChannels; ++c)
+      gs[i].mean[c] = sum[i][static_cast<std::size_t>(c)] / static_cast<double>(std::max<std::int64_t>(1, gs[i].area));
+  }
+  // Adjacency between current groups (duplicates are harmless: they repeat
+  // an offer); after every pass edges are renamed to their groups.
+  if (channels == 3) GroupPasses<3>(gs, sum, channels, edges, min_area, parent);
+  else if (channels == 1) GroupPasses<1>(gs, sum, channels, edges, min_area, parent);
+  else GroupPasses<-1>(gs, sum, std::min(channels, kMaxChannels), edges, min_area, parent);
   return parent;
 }
 
@@ -124,13 +149,19 @@ std::vector<std::int32_t> GroupMembership(const std::vector<SegmentSummary>& seg
     if (a < 0 || b < 0 || a >= n || b >= n)
       throw InvalidArgument("GroupMembership: adjacency (" + std::to_string(a) + ", " + std::to_string(b) +
                             ") names a segment outside 0.." + std::to_string(n - 1));
-  const std::vector<std::int32_t> root = GroupRoots(segments, std::move(adjacency), min_area);
-  std::vector<std::int32_t> group(segments.size()), index(segments.size(), -1);
+  const auto source = [&segments](std::size_t i, GroupState& g, std::array<double, kMaxChannels>& sum) {
+    const SegmentSummary& s = segments[i];
+    g.area = s.area;
+    for (std::size_t c = 0; c < kMaxChannels; ++c) sum[c] = static_cast<double>(s.sum[c]);
+    return static_cast<int>(s.channels);
+  };
+  std::vector<std::int32_t> group = GroupRoots(segments.size(), source, adjacency, min_area);
+  // Roots are the smallest members, so a group's id is fixed at its root,
+  // before any other member: renumber in place.
   std::int32_t count = 0;
   for (std::size_t i = 0; i < segments.size(); ++i) {
-    const std::size_t r = static_cast<std::size_t>(root[i]);
-    if (index[r] < 0) index[r] = count++;
-    group[i] = index[r];
+    const std::size_t r = static_cast<std::size_t>(group[i]);
+    group[i] = r == i ? count++ : group[r];
   }
   return group;
 }
@@ -146,49 +177,54 @@ SegmentSummary Summarise(const Segment& s) {
 SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int64_t min_area, bool describe) {
   if (min_area < 0) throw InvalidArgument("GroupSmallSegments: min_area must be >= 0");
   const std::size_t n = segments.size();
-  std::vector<SegmentSummary> summaries(n);
-  std::vector<std::pair<std::int32_t, std::int32_t>> edges;
+  // One sweep over the segments for the checks and the edges (the
+  // segments are large and far from cache).
+  Edges edges;
+  edges.reserve(4 * n);  // about 2.7 per segment on Middlebury; grows if needed
   for (std::size_t i = 0; i < n; ++i) {
-    if (segments[i].id != static_cast<std::int32_t>(i))
+    const Segment& s = segments[i];
+    if (s.id != static_cast<std::int32_t>(i))
       throw InvalidArgument("GroupSmallSegments: segments must be indexed by id");
-    for (std::int32_t nb : segments[i].earlier_neighbours) {
+    for (std::int32_t nb : s.earlier_neighbours) {
       if (nb < 0 || nb >= static_cast<std::int32_t>(i))
         throw InvalidArgument("GroupSmallSegments: segment " + std::to_string(i) + " lists neighbour " +
                               std::to_string(nb) + ", which did not close before it");
-      edges.emplace_back(nb, segments[i].id);
+      edges.emplace_back(nb, s.id);
     }
-    summaries[i] = Summarise(segments[i]);
   }
-  std::vector<std::int32_t> parent = GroupRoots(summaries, std::move(edges), min_area);
+  // The group adjacency below needs the edges after GroupRoots consumed them.
+  Edges member_edges;
+  if (describe) member_edges = edges;
+  const auto source = [&segments](std::size_t i, GroupState& g, std::array<double, kMaxChannels>& sum) {
+    const Segment& s = segments[i];
+    g.area = s.area;
+    for (std::size_t c = 0; c < kMaxChannels; ++c) sum[c] = static_cast<double>(s.sum[c]);
+    return static_cast<int>(s.channels);
+  };
+  const std::vector<std::int32_t> root = GroupRoots(n, source, edges, min_area);
   SegmentGroups g;
   g.group_of.assign(n, -1);
-  std::vector<std::int32_t> root_group(n, -1);
-  if (!describe) {
-    std::int32_t count = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t r = static_cast<std::size_t>(Find(parent, static_cast<std::int32_t>(i)));
-      if (root_group[r] < 0) root_group[r] = count++;
-      g.group_of[i] = root_group[r];
-    }
-    return g;
-  }
+  // Roots are the smallest members: a group's id is fixed at its root.
+  std::int32_t count = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t r = Find(parent, static_cast<std::int32_t>(i));
-    if (root_group[static_cast<std::size_t>(r)] < 0) {
-      root_group[static_cast<std::size_t>(r)] = static_cast<std::int32_t>(g.groups.size());
-      Segment gs;
-      gs.id = static_cast<std::int32_t>(g.groups.size());
+    const std::size_t r = static_cast<std::size_t>(root[i]);
+    g.group_of[i] = r == i ? count++ : g.group_of[r];
+  }
+  if (!describe) return g;
+  const std::size_t ng = static_cast<std::size_t>(count);
+  g.groups.resize(ng);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t gi = static_cast<std::size_t>(g.group_of[i]);
+    Segment& gs = g.groups[gi];
+    const Segment& s = segments[i];
+    if (static_cast<std::size_t>(root[i]) == i) {  // the first member
+      gs.id = static_cast<std::int32_t>(gi);
       gs.y0 = std::numeric_limits<std::int32_t>::max();
       gs.y1 = std::numeric_limits<std::int32_t>::min();
       gs.x_min = std::numeric_limits<std::int32_t>::max();
       gs.x_max = std::numeric_limits<std::int32_t>::min();
-      gs.channels = segments[i].channels;
-      g.groups.push_back(gs);
+      gs.channels = s.channels;
     }
-    const std::int32_t gi = root_group[static_cast<std::size_t>(r)];
-    g.group_of[i] = gi;
-    Segment& gs = g.groups[static_cast<std::size_t>(gi)];
-    const Segment& s = segments[i];
     gs.y0 = std::min(gs.y0, s.y0);
     gs.y1 = std::max(gs.y1, s.y1);
     gs.x_min = std::min(gs.x_min, s.x_min);
@@ -202,7 +238,6 @@ SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int6
     gs.sum_y += s.sum_y;
     gs.run_count += s.run_count;
   }
-  const std::size_t ng = g.groups.size();
   for (Segment& gs : g.groups) gs.small = gs.area < min_area;
   // Members (CSR, id order) and group adjacency (neighbour groups with smaller id).
   g.member_begin.assign(ng + 1, 0);
@@ -212,17 +247,28 @@ SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int6
   std::vector<std::int32_t> pos(g.member_begin.begin(), g.member_begin.end() - 1);
   for (std::size_t i = 0; i < n; ++i)
     g.members[static_cast<std::size_t>(pos[static_cast<std::size_t>(g.group_of[i])]++)] = static_cast<std::int32_t>(i);
-  for (const Segment& s : segments)
-    for (std::int32_t nb : s.earlier_neighbours) {
-      std::int32_t a = g.group_of[static_cast<std::size_t>(s.id)], b = g.group_of[static_cast<std::size_t>(nb)];
-      if (a == b) continue;
-      if (a < b) std::swap(a, b);
-      g.groups[static_cast<std::size_t>(a)].earlier_neighbours.push_back(b);
-    }
-  for (Segment& gs : g.groups) {
-    auto& v = gs.earlier_neighbours;
-    std::sort(v.begin(), v.end());
-    v.erase(std::unique(v.begin(), v.end()), v.end());
+  // Group adjacency from the member edges, bucketed by the later group
+  // (counting sort), each bucket sorted and deduplicated: one allocation per
+  // group instead of a vector grown per group.
+  std::size_t w = 0;
+  std::vector<std::int32_t> begin(ng + 1, 0);
+  for (const auto& e : member_edges) {
+    std::int32_t a = g.group_of[static_cast<std::size_t>(e.second)], b = g.group_of[static_cast<std::size_t>(e.first)];
+    if (a == b) continue;
+    if (a < b) std::swap(a, b);
+    member_edges[w++] = {a, b};
+    ++begin[static_cast<std::size_t>(a) + 1];
+  }
+  member_edges.resize(w);
+  std::partial_sum(begin.begin(), begin.end(), begin.begin());
+  std::vector<std::int32_t> nbs(w);
+  pos.assign(begin.begin(), begin.end() - 1);
+  for (const auto& [a, b] : member_edges) nbs[static_cast<std::size_t>(pos[static_cast<std::size_t>(a)]++)] = b;
+  for (std::size_t k = 0; k < ng; ++k) {
+    std::int32_t* const b0 = nbs.data() + begin[k];
+    std::int32_t* const b1 = nbs.data() + begin[k + 1];
+    std::sort(b0, b1);
+    g.groups[k].earlier_neighbours.assign(b0, std::unique(b0, b1));
   }
   return g;
 }
