@@ -36,42 +36,69 @@ double Grey(const T* row, int x, int channels) {
   return (static_cast<double>(p[0]) + 2.0 * p[1] + p[2]) / 4.0;
 }
 
-// Dense 5x5 census of pixel (x, y) on grey, borders replicated.
+// 4 x grey (p0 + 2 p1 + p2; grey input: p0) of every pixel of the rows
+// y-2 .. y+2, borders replicated: Grey() times 4 for colour, so comparisons
+// of these integers are the comparisons of Grey() (exact in double).
+// One band row: a fixed channel count lets the compiler vectorise it.
+template <class T, int C>
+void GreyBandRow(const T* row, int w, std::int32_t* b) {
+  for (int x = 0; x < w; ++x) {
+    const T* p = row + static_cast<std::ptrdiff_t>(x) * C;
+    if constexpr (C == 1) b[x] = p[0];
+    else b[x] = std::int32_t{p[0]} + 2 * std::int32_t{p[1]} + std::int32_t{p[2]};
+  }
+}
+
 template <class T>
-std::uint32_t Census5x5(const ImageView& v, int x, int y) {
-  const int c = v.channels;
-  auto g = [&](int xx, int yy) {
-    xx = std::clamp(xx, 0, v.width - 1);
-    yy = std::clamp(yy, 0, v.height - 1);
-    return Grey(v.row<T>(yy), xx, c);
-  };
-  const double centre = g(x, y);
+void GreyBand(const ImageView& v, int y, std::vector<std::int32_t>* band) {
+  const int w = v.width, pw = w + 4;
+  band->resize(5 * static_cast<std::size_t>(pw));
+  for (int dy = -2; dy <= 2; ++dy) {
+    const T* row = v.row<T>(std::clamp(y + dy, 0, v.height - 1));
+    std::int32_t* b = band->data() + static_cast<std::ptrdiff_t>(dy + 2) * pw + 2;  // b[-2 .. w+1]
+    if (v.channels == 1) GreyBandRow<T, 1>(row, w, b);
+    else if (v.channels == 3) GreyBandRow<T, 3>(row, w, b);
+    else GreyBandRow<T, 4>(row, w, b);
+    b[-2] = b[-1] = b[0];
+    b[w] = b[w + 1] = b[w - 1];
+  }
+}
+
+// Dense 5x5 census of pixel x of the band's centre row.
+std::uint32_t Census5x5(const std::vector<std::int32_t>& band, int width, int x) {
+  const std::ptrdiff_t pw = width + 4;
+  const std::int32_t* b = band.data() + x + 2;  // column x of row y-2
+  const std::int32_t centre = b[2 * pw];
   std::uint32_t bits = 0;
   int k = 0;
-  for (int dy = -2; dy <= 2; ++dy)
+  for (int dy = 0; dy < 5; ++dy)
     for (int dx = -2; dx <= 2; ++dx) {
-      if (!dx && !dy) continue;
-      if (g(x + dx, y + dy) < centre) bits |= 1u << k;
+      if (!dx && dy == 2) continue;
+      bits |= static_cast<std::uint32_t>(b[dy * pw + dx] < centre) << k;
       ++k;
     }
   return bits;
 }
 
 template <class T>
-void MeasureRow(const ImageView& view, const T* row, int width, int channels, double scale, SampledRow* sr) {
+void MeasureRow(const ImageView& view, const T* row, int width, int channels, double scale,
+                std::vector<std::int32_t>* band, SampledRow* sr) {
   const int cc = channels == 1 ? 1 : 3;
   for (RowRun& r : sr->runs) {
-    double sum[3] = {0, 0, 0};
+    // Integer sums: the same values the double sums had (exact below 2^53).
+    std::int64_t sum[3] = {0, 0, 0};
     for (int x = r.x0; x < r.x1; ++x)
       for (int c = 0; c < cc; ++c) sum[c] += row[static_cast<std::ptrdiff_t>(x) * channels + c];
     const double n = (r.x1 - r.x0) * scale;
-    for (int c = 0; c < 3; ++c) r.colour[static_cast<std::size_t>(c)] = static_cast<float>(sum[c < cc ? c : 0] / n);
+    for (int c = 0; c < 3; ++c)
+      r.colour[static_cast<std::size_t>(c)] = static_cast<float>(static_cast<double>(sum[c < cc ? c : 0]) / n);
   }
   // Sub-pixel boundaries: where the grey profile crosses half-way between the
   // two runs' mean greys, between the last pixel of one and the first of the next.
   auto grey_mean = [&](const RowRun& r) {
     return cc == 1 ? r.colour[0] * scale : (r.colour[0] + 2.0 * r.colour[1] + r.colour[2]) / 4.0 * scale;
   };
+  if (sr->runs.size() > 1) GreyBand<T>(view, sr->y, band);
   for (std::size_t k = 0; k < sr->runs.size(); ++k) {
     RowRun& r = sr->runs[k];
     if (k == 0) r.left = static_cast<float>(r.x0) - 0.5f;
@@ -81,7 +108,8 @@ void MeasureRow(const ImageView& view, const T* row, int width, int channels, do
     }
     RowRun& nx = sr->runs[k + 1];
     const int x = nx.x0;
-    r.edge_census = std::uint64_t{Census5x5<T>(view, x - 1, sr->y)} | (std::uint64_t{Census5x5<T>(view, x, sr->y)} << 24);
+    r.edge_census =
+        std::uint64_t{Census5x5(*band, width, x - 1)} | (std::uint64_t{Census5x5(*band, width, x)} << 24);
     const double a = Grey(row, x - 1, channels), b = Grey(row, x, channels);
     const double mid = 0.5 * (grey_mean(r) + grey_mean(nx));
     double t = 0.5;
@@ -176,6 +204,7 @@ void FinishSampledRows(const ImageView& image, double intensity_scale, bool merg
                        std::vector<SampledRow>* rows) {
   CheckInputImage(image, "image");
   if (!(intensity_scale > 0)) throw InvalidArgument("sampled rows: intensity_scale must be > 0");
+  std::vector<std::int32_t> band;  // MeasureRow scratch
   for (SampledRow& sr : *rows) {
     if (sr.y < 0 || sr.y >= image.height)
       throw InvalidArgument("sampled rows: row " + std::to_string(sr.y) + " is outside the image");
@@ -203,9 +232,9 @@ void FinishSampledRows(const ImageView& image, double intensity_scale, bool merg
       sr.runs.resize(w);
     }
     if (image.type == PixelType::kU8)
-      MeasureRow(image, image.row<std::uint8_t>(sr.y), image.width, image.channels, intensity_scale, &sr);
+      MeasureRow(image, image.row<std::uint8_t>(sr.y), image.width, image.channels, intensity_scale, &band, &sr);
     else
-      MeasureRow(image, image.row<std::uint16_t>(sr.y), image.width, image.channels, intensity_scale, &sr);
+      MeasureRow(image, image.row<std::uint16_t>(sr.y), image.width, image.channels, intensity_scale, &band, &sr);
   }
 }
 
