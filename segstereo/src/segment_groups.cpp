@@ -181,8 +181,14 @@ SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int6
   // segments are large and far from cache).
   Edges edges;
   edges.reserve(4 * n);  // about 2.7 per segment on Middlebury; grows if needed
+  // Each neighbour list is a heap block of its own, a cache miss apiece:
+  // fetch the lists a few segments ahead.
+  constexpr std::size_t kAhead = 16;
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& s = segments[i];
+#if defined(__GNUC__) || defined(__clang__)
+    if (i + kAhead < n) __builtin_prefetch(segments[i + kAhead].earlier_neighbours.data());
+#endif
     if (s.id != static_cast<std::int32_t>(i))
       throw InvalidArgument("GroupSmallSegments: segments must be indexed by id");
     for (std::int32_t nb : s.earlier_neighbours) {
