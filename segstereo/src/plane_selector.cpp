@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <atomic>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "segstereo/census.hpp"
 #include "segstereo/errors.hpp"
@@ -435,8 +437,9 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
   // the previous pass), so only the order of adjacent units matters. Units
   // therefore go in wavefronts: a unit's level is one more than the highest
   // level of its neighbours that come before it in the pass. Units of one
-  // level are never adjacent, are scanned at once (in parallel), and the
-  // result is exactly the one-by-one sweep's for any thread count.
+  // level are never adjacent and can be scanned in any order or at once (in
+  // parallel); the result is exactly the one-by-one sweep's for any thread
+  // count.
   std::vector<Scratch> scratch(static_cast<std::size_t>(workers));
   std::vector<std::int32_t> level(n), by_level(n);
   std::vector<std::size_t> level_begin;
@@ -456,36 +459,72 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     for (std::size_t l = 0; l + 1 < level_begin.size(); ++l) level_begin[l + 1] += level_begin[l];
     std::vector<std::size_t> fill(level_begin.begin(), level_begin.end() - 1);
     for (std::size_t i = 0; i < n; ++i) by_level[fill[static_cast<std::size_t>(level[i])]++] = static_cast<std::int32_t>(i);
-    // Largest units first within a level (the order inside a level does not
-    // change the result): the threads then finish a level at nearly the
-    // same time.
-    for (std::size_t l = 0; l + 1 < level_begin.size(); ++l)
-      std::stable_sort(by_level.begin() + static_cast<std::ptrdiff_t>(level_begin[l]),
-                       by_level.begin() + static_cast<std::ptrdiff_t>(level_begin[l + 1]),
-                       [&](std::int32_t a, std::int32_t b) {
-                         return first[static_cast<std::size_t>(a) + 1] - first[static_cast<std::size_t>(a)] >
-                                first[static_cast<std::size_t>(b) + 1] - first[static_cast<std::size_t>(b)];
-                       });
   };
+  std::unique_ptr<std::atomic<std::int32_t>[]> pending, ready;  // the threaded sweep's bookkeeping
+  if (team) {
+    pending.reset(new std::atomic<std::int32_t>[n]);
+    ready.reset(new std::atomic<std::int32_t>[n]);
+  }
   std::int64_t clock = 0;
   for (int pass = 0; pass < o.passes; ++pass) {
     if (!o.wavefronts) {  // the reference order
       for (std::size_t k = 0; k < n; ++k) scan(pass % 2 == 0 ? k : n - 1 - k, clock++, &scratch[0]);
       continue;
     }
-    make_levels(pass % 2 == 0);
-    for (std::size_t l = 0; l + 1 < level_begin.size(); ++l) {
-      const std::size_t b0 = level_begin[l], count = level_begin[l + 1] - b0;
-      // Small levels are not worth a hand-over to another thread.
-      if (!team || count < 8) {
-        for (std::size_t k = 0; k < count; ++k) scan(static_cast<std::size_t>(by_level[b0 + k]), clock, &scratch[0]);
-      } else {
-        team->Run(count, [&](std::size_t k, int worker) {
-          scan(static_cast<std::size_t>(by_level[b0 + k]), clock, &scratch[static_cast<std::size_t>(worker)]);
+    const bool forward = pass % 2 == 0;
+    make_levels(forward);
+    const std::int64_t levels = static_cast<std::int64_t>(level_begin.size()) - 1;
+    if (!team) {
+      for (std::size_t l = 0; l + 1 < level_begin.size(); ++l, ++clock)
+        for (std::size_t k = level_begin[l]; k < level_begin[l + 1]; ++k)
+          scan(static_cast<std::size_t>(by_level[k]), clock, &scratch[0]);
+      continue;
+    }
+    // With threads, a unit is scanned as soon as its neighbours before it in
+    // the pass are done (no barrier between levels: most levels hold a few
+    // dozen short scans, and in later passes most scans have nothing to
+    // do). Its clock is still its level's, so the result is the levels'.
+    for (std::size_t i = 0; i < n; ++i) {
+      std::int32_t before = 0;
+      graph.ForEachNeighbour(static_cast<std::int32_t>(i), [&](std::int32_t nb, double) {
+        before += forward ? nb < static_cast<std::int32_t>(i) : nb > static_cast<std::int32_t>(i);
+      });
+      pending[i].store(before, std::memory_order_relaxed);
+      ready[i].store(-1, std::memory_order_relaxed);
+    }
+    // The ready queue: slot k holds the k-th unit to become ready (each
+    // unit becomes ready once); a worker claims the next slot and waits
+    // until it is filled. Some unit is always ready or running, since
+    // levels grow along every edge, so a claimed slot is always filled.
+    std::atomic<std::size_t> tail{0}, head{0};
+    std::atomic<bool> failed{false};
+    auto push = [&](std::int32_t u) { ready[tail.fetch_add(1, std::memory_order_relaxed)].store(u, std::memory_order_release); };
+    for (std::size_t k = level_begin[0]; k < level_begin[1]; ++k) push(by_level[k]);
+    const std::int64_t base = clock;
+    team->Run(static_cast<std::size_t>(workers), [&](std::size_t, int worker) {
+      for (;;) {
+        const std::size_t k = head.fetch_add(1, std::memory_order_relaxed);
+        if (k >= n) return;
+        std::int32_t u;
+        while ((u = ready[k].load(std::memory_order_acquire)) < 0) {
+          if (failed.load(std::memory_order_relaxed)) return;
+          std::this_thread::yield();
+        }
+        try {
+          scan(static_cast<std::size_t>(u), base + level[static_cast<std::size_t>(u)],
+               &scratch[static_cast<std::size_t>(worker)]);
+        } catch (...) {
+          failed.store(true);
+          throw;
+        }
+        graph.ForEachNeighbour(u, [&](std::int32_t nb, double) {
+          if ((forward ? nb > u : nb < u) &&
+              pending[static_cast<std::size_t>(nb)].fetch_sub(1, std::memory_order_acq_rel) == 1)
+            push(nb);
         });
       }
-      ++clock;
-    }
+    });
+    clock += levels;
   }
   for (const Scratch& sc : scratch) st.evaluations += sc.evaluations;
   for (bool c : changed) st.changed += c;
