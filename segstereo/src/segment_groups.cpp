@@ -174,30 +174,13 @@ SegmentSummary Summarise(const Segment& s) {
   return out;
 }
 
-SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int64_t min_area, bool describe) {
-  if (min_area < 0) throw InvalidArgument("GroupSmallSegments: min_area must be >= 0");
+namespace {
+
+// The grouping of `segments` (descriptors: their vectors are not read) with
+// adjacent pairs `edges` (earlier, later).
+SegmentGroups GroupFromEdges(const std::vector<Segment>& segments, Edges edges, std::int64_t min_area,
+                             bool describe) {
   const std::size_t n = segments.size();
-  // One sweep over the segments for the checks and the edges (the
-  // segments are large and far from cache).
-  Edges edges;
-  edges.reserve(4 * n);  // about 2.7 per segment on Middlebury; grows if needed
-  // Each neighbour list is a heap block of its own, a cache miss apiece:
-  // fetch the lists a few segments ahead.
-  constexpr std::size_t kAhead = 16;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Segment& s = segments[i];
-#if defined(__GNUC__) || defined(__clang__)
-    if (i + kAhead < n) __builtin_prefetch(segments[i + kAhead].earlier_neighbours.data());
-#endif
-    if (s.id != static_cast<std::int32_t>(i))
-      throw InvalidArgument("GroupSmallSegments: segments must be indexed by id");
-    for (std::int32_t nb : s.earlier_neighbours) {
-      if (nb < 0 || nb >= static_cast<std::int32_t>(i))
-        throw InvalidArgument("GroupSmallSegments: segment " + std::to_string(i) + " lists neighbour " +
-                              std::to_string(nb) + ", which did not close before it");
-      edges.emplace_back(nb, s.id);
-    }
-  }
   // The group adjacency below needs the edges after GroupRoots consumed them.
   Edges member_edges;
   if (describe) member_edges = edges;
@@ -278,5 +261,50 @@ SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int6
   }
   return g;
 }
+
+}  // namespace
+
+SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int64_t min_area, bool describe) {
+  if (min_area < 0) throw InvalidArgument("GroupSmallSegments: min_area must be >= 0");
+  const std::size_t n = segments.size();
+  // One sweep over the segments for the checks and the edges (the
+  // segments are large and far from cache).
+  Edges edges;
+  edges.reserve(4 * n);  // about 2.7 per segment on Middlebury; grows if needed
+  // Each neighbour list is a heap block of its own, a cache miss apiece:
+  // fetch the lists a few segments ahead.
+  constexpr std::size_t kAhead = 16;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Segment& s = segments[i];
+#if defined(__GNUC__) || defined(__clang__)
+    if (i + kAhead < n) __builtin_prefetch(segments[i + kAhead].earlier_neighbours.data());
+#endif
+    if (s.id != static_cast<std::int32_t>(i))
+      throw InvalidArgument("GroupSmallSegments: segments must be indexed by id");
+    for (std::int32_t nb : s.earlier_neighbours) {
+      if (nb < 0 || nb >= static_cast<std::int32_t>(i))
+        throw InvalidArgument("GroupSmallSegments: segment " + std::to_string(i) + " lists neighbour " +
+                              std::to_string(nb) + ", which did not close before it");
+      edges.emplace_back(nb, s.id);
+    }
+  }
+  return GroupFromEdges(segments, std::move(edges), min_area, describe);
+}
+
+SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments,
+                                 std::vector<std::pair<std::int32_t, std::int32_t>> adjacency, std::int64_t min_area,
+                                 bool describe) {
+  if (min_area < 0) throw InvalidArgument("GroupSmallSegments: min_area must be >= 0");
+  const std::int32_t n = static_cast<std::int32_t>(segments.size());
+  for (std::size_t i = 0; i < segments.size(); ++i)
+    if (segments[i].id != static_cast<std::int32_t>(i))
+      throw InvalidArgument("GroupSmallSegments: segments must be indexed by id");
+  for (const auto& [a, b] : adjacency)
+    if (a < 0 || b < 0 || a >= n || b >= n || a >= b)
+      throw InvalidArgument("GroupSmallSegments: adjacency (" + std::to_string(a) + ", " + std::to_string(b) +
+                            ") must name an earlier and a later segment of 0.." + std::to_string(n - 1));
+  return GroupFromEdges(segments, std::move(adjacency), min_area, describe);
+}
+
 
 }  // namespace segstereo

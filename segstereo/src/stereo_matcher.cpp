@@ -167,6 +167,27 @@ void LeftRightCheck(const DisparityImage& rmap, double tolerance, DisparityImage
   }
 }
 
+// A segment's descriptor without its vectors (no heap blocks): what the
+// grouping reads of a member.
+Segment Descriptor(const Segment& s) {
+  Segment d;
+  d.id = s.id;
+  d.y0 = s.y0;
+  d.y1 = s.y1;
+  d.x_min = s.x_min;
+  d.x_max = s.x_max;
+  d.area = s.area;
+  d.channels = s.channels;
+  d.sum = s.sum;
+  d.sum_sq = s.sum_sq;
+  d.sum_x = s.sum_x;
+  d.sum_y = s.sum_y;
+  d.run_count = s.run_count;
+  d.small = s.small;
+  d.sample_stride = s.sample_stride;
+  return d;
+}
+
 // A horizontally mirrored copy of a view (any type, channels kept).
 struct Mirrored {
   std::vector<std::uint8_t> bytes;
@@ -219,6 +240,10 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   // the sampled rows: it consumes the segments as they close and keeps no
   // Segment (memory), unless its labels are asked for.
   const bool stream_right = scanline && !o.keep_labels;
+  // Of the left view the scanline path needs its groups, its runs on the
+  // sampled rows and every segment's spans (a SpanTable, for selection and
+  // painting): it is streamed too, unless its labels are asked for.
+  const bool stream_left = stream_right;
 
   // 1-2. Segment both views and group small segments, one view per thread.
   const std::int64_t group_area = scanline && o.group_small ? so.min_segment_area : 0;
@@ -235,6 +260,31 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
       o.threads >= 2,
       [&] {
         const auto a0 = Clock::now();
+        if (stream_left) {
+          // As each segment closes: its spans into the table, its runs on the
+          // sampled rows, its adjacency, and its descriptor without vectors
+          // (a Segment with its three heap blocks is never kept).
+          std::vector<Segment> descriptors;
+          std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
+          lrows = MakeSampledRows(sampled);
+          left_spans.offset.push_back(0);
+          LineSegmenter segmenter(left.width, left.channels, left.type, so_left, left.height);
+          segmenter.SetCallback([&](Segment&& s) {
+            AppendSpans(s, &left_spans);
+            CollectSampledRuns(s, false, &lrows);
+            for (std::int32_t nb : s.earlier_neighbours) adjacency.emplace_back(nb, s.id);
+            descriptors.push_back(Descriptor(s));
+          });
+          segmenter.PushRows(left);
+          segmenter.Finish();
+          const auto a1 = Clock::now();
+          FinishSampledRows(left, iscale, false, &lrows);
+          lg = GroupSmallSegments(descriptors, std::move(adjacency), group_area);
+          RelabelRuns(lg.group_of, &lrows);
+          AbsorbShortRuns(min_run, &lrows);
+          seg_ms[0] = Ms(a0, a1);
+          return;
+        }
         seg_left = SegmentImage(left, so_left);
         const auto a1 = Clock::now();
         lg = GroupSmallSegments(seg_left.segments, group_area);
@@ -244,10 +294,6 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
           AbsorbShortRuns(min_run, &lrows);
         }
         left_spans = MakeSpanTable(seg_left.segments);
-        // From here on the scanline path reads only the span table: the
-        // Segments (most of the left view's memory) go now, unless labels
-        // are asked for.
-        if (scanline && !o.keep_labels) std::vector<Segment>().swap(seg_left.segments);
         seg_ms[0] = Ms(a0, a1);
       },
       [&] {

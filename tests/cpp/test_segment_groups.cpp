@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <random>
 #include <set>
@@ -210,6 +211,49 @@ TEST(SegmentGroups, OnARealSegmentation) {
   for (std::size_t i = 0; i < seg.segments.size(); ++i)
     for (std::size_t j = i + 1; j < seg.segments.size(); ++j)
       ASSERT_EQ(g.group_of[i] == g.group_of[j], ref[i] == ref[j]);
+}
+
+// Descriptors without vectors plus the adjacency collected as segments close
+// (the matcher's streamed views) give the same groups, descriptors and group
+// adjacency.
+TEST(SegmentGroups, DescriptorsAndAdjacencyGiveTheSameGroups) {
+  Image<std::uint8_t> img(83, 57, 3);
+  std::mt19937 rng(8);
+  std::uniform_int_distribution<int> u(0, 255);
+  for (int y = 0; y < 57; ++y)
+    for (int x = 0; x < 83; ++x)
+      for (int c = 0; c < 3; ++c)
+        img.at(x, y, c) = static_cast<std::uint8_t>(((x / 11 + y / 7) % 4) * 60 + u(rng) % 20);
+  SegmenterOptions so;
+  so.colour = true;
+  Segmentation seg = SegmentImage(img.view(), so);
+  const SegmentGroups a = GroupSmallSegments(seg.segments, 30);
+  std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
+  std::vector<Segment> bare = seg.segments;
+  for (Segment& s : bare) {
+    for (std::int32_t nb : s.earlier_neighbours) adjacency.emplace_back(nb, s.id);
+    s.earlier_neighbours.clear();
+    s.spans.clear();
+    s.edges.clear();
+  }
+  std::reverse(adjacency.begin(), adjacency.end());  // any order
+  adjacency.push_back(adjacency.front());            // duplicates allowed
+  const SegmentGroups b = GroupSmallSegments(bare, adjacency, 30);
+  ASSERT_EQ(a.group_of, b.group_of);
+  ASSERT_EQ(a.members, b.members);
+  ASSERT_EQ(a.groups.size(), b.groups.size());
+  for (std::size_t g = 0; g < a.groups.size(); ++g) {
+    EXPECT_EQ(a.groups[g].area, b.groups[g].area);
+    EXPECT_EQ(a.groups[g].sum, b.groups[g].sum);
+    EXPECT_EQ(a.groups[g].x_min, b.groups[g].x_min);
+    EXPECT_EQ(a.groups[g].y1, b.groups[g].y1);
+    EXPECT_EQ(a.groups[g].earlier_neighbours, b.groups[g].earlier_neighbours);
+  }
+  auto bad = adjacency;
+  bad.push_back({3, 3});  // not (earlier, later)
+  EXPECT_THROW(GroupSmallSegments(bare, bad, 30), InvalidArgument);
+  bad.back() = {0, static_cast<std::int32_t>(bare.size())};  // outside
+  EXPECT_THROW(GroupSmallSegments(bare, bad, 30), InvalidArgument);
 }
 
 TEST(SegmentGroups, BadInputs) {

@@ -131,6 +131,33 @@ TEST(StereoMatcher, ResultHoldsLabelsTimingsAndStats) {
     }
 }
 
+// Without labels both views are segmented as streams (spans, sampled runs,
+// adjacency and descriptors collected as segments close); with labels the
+// Segments are kept. Both give the same disparity, planes and groups.
+TEST(StereoMatcher, StreamedViewsGiveTheKeptSegmentsResult) {
+  SynthScene s = Scene(320, 240, 19, 0.1, 0.5);
+  MatcherOptions o = Options(s);
+  for (int threads : {1, 2}) {
+    o.threads = threads;
+    o.keep_labels = false;
+    const MatchResult a = StereoMatcher(o).Compute(s.left.view(), s.right.view());
+    o.keep_labels = true;
+    const MatchResult b = StereoMatcher(o).Compute(s.left.view(), s.right.view());
+    ASSERT_TRUE(a.labels.empty());
+    ASSERT_FALSE(b.labels.empty());
+    ASSERT_EQ(a.group, b.group);
+    ASSERT_EQ(a.planes.size(), b.planes.size());
+    for (std::size_t i = 0; i < a.planes.size(); ++i) {
+      ASSERT_EQ(a.planes[i].valid, b.planes[i].valid) << i;
+      ASSERT_EQ(a.planes[i].c, b.planes[i].c) << i;
+    }
+    for (std::size_t i = 0; i < a.disparity.size(); ++i) {
+      const float x = a.disparity.data()[i], y = b.disparity.data()[i];
+      ASSERT_TRUE((std::isinf(x) && std::isinf(y)) || x == y) << i;
+    }
+  }
+}
+
 TEST(StereoMatcher, LeftRightCheckInvalidatesOcclusions) {
   SynthScene s = Scene(400, 300, 17, 0.1, 0.5, 6);
   MatcherOptions o = Options(s);

@@ -47,4 +47,12 @@ std::vector<std::int32_t> GroupMembership(const std::vector<SegmentSummary>& seg
 SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int64_t min_area,
                                  bool describe = true);
 
+// The same for segments whose vectors were not kept (a view segmented as a
+// stream keeps descriptors and collects the adjacency as segments close):
+// `adjacency` holds (earlier, later) id pairs, any order, duplicates allowed;
+// the segments' earlier_neighbours are not read. Identical groups.
+SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments,
+                                 std::vector<std::pair<std::int32_t, std::int32_t>> adjacency, std::int64_t min_area,
+                                 bool describe = true);
+
 }  // namespace segstereo

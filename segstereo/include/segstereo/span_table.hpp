@@ -25,4 +25,7 @@ struct SpanTable {
 // The table of `segments` (entry i: segments[i], its spans in their order).
 SpanTable MakeSpanTable(const std::vector<Segment>& segments);
 
+// Appends one segment as the next entry (a view segmented as a stream).
+void AppendSpans(const Segment& segment, SpanTable* table);
+
 }  // namespace segstereo
