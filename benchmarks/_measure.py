@@ -16,10 +16,16 @@ the allocator's retained memory) out of the next one's peak.
 from __future__ import annotations
 
 import gc
+import os
 import json
 import math
 import sys
 from pathlib import Path
+
+# numpy's OpenBLAS threads spin for a while after any BLAS call and would
+# compete with the measured code for the two cores: one thread (inherited by
+# the measuring child processes).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import segstereo
 from segstereo import methods, profiling, synth

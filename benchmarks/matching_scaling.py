@@ -12,6 +12,11 @@ import argparse
 import os
 import sys
 
+# numpy's OpenBLAS threads spin for a while after any BLAS call and would
+# compete with the measured code for the two cores: one thread (inherited by
+# the measuring child processes).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import segstereo as ss
 
 

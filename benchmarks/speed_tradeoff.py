@@ -27,6 +27,11 @@ import statistics
 import sys
 import time
 
+# numpy's OpenBLAS threads spin for a while after any BLAS call and would
+# compete with the measured code for the two cores: one thread (inherited by
+# the measuring child processes).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import segstereo as ss
 
 # name -> MatcherOptions overrides (flat names, segstereo.matching.option_names()).
