@@ -70,7 +70,7 @@ def main(argv=None) -> int:
         ("synth 6 MP", {"input": "synth", "width": 3000, "height": 2000}),
     ]
     print("| input | size | ndisp | SGBM 1 thread [s] | segstereo 1 thread [s] | segstereo 2 threads [s] | "
-          "speed-up (1 / 2 threads) | SGBM peak [MB] | segstereo peak [MB] | memory ratio |")
+          "speed-up (1 / 2 threads) | SGBM peak [MB] | segstereo peak 1 / 2 threads [MB] | memory ratio (1 / 2 threads) |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for name, spec in inputs:
         res = {}
@@ -83,7 +83,8 @@ def main(argv=None) -> int:
         print(f"| {name} | {r0['width']}x{r0['height']} | {r0['ndisp']} | {med[('sgbm', 1)]:.3f} | "
               f"{med[('segstereo', 1)]:.3f} | {med[('segstereo', 2)]:.3f} | "
               f"{med[('sgbm', 1)] / med[('segstereo', 1)]:.1f}x / {med[('sgbm', 1)] / med[('segstereo', 2)]:.1f}x | "
-              f"{peak[('sgbm', 1)]:.0f} | {peak[('segstereo', 2)]:.0f} | {peak[('segstereo', 2)] / peak[('sgbm', 1)]:.2f} |",
+              f"{peak[('sgbm', 1)]:.0f} | {peak[('segstereo', 1)]:.0f} / {peak[('segstereo', 2)]:.0f} | "
+              f"{peak[('segstereo', 1)] / peak[('sgbm', 1)]:.2f} / {peak[('segstereo', 2)] / peak[('sgbm', 1)]:.2f} |",
               flush=True)
     return 0
 

@@ -1,7 +1,9 @@
 // Plane selection on the segment graph: each segment picks, among its own
 // plane and the planes of its graph neighbours, the one under which its
 // pixels (a fixed number of samples per segment) look most alike in the two
-// views (census Hamming distance). Run as forward and backward passes, good
+// views (census Hamming distance, interpolated between integer disparities;
+// disparities in fixed point, 1/256 px, so that sums are integers and a
+// local-search move undone restores the exact previous cost). Run as forward and backward passes, good
 // planes propagate along the graph (PatchMatch-like, in segment space). The
 // work is O(segments * neighbours * samples), independent of the disparity
 // range.
@@ -49,11 +51,14 @@ struct PlaneSelectorOptions {
   // A perturbation is kept only if it lowers the cost by this fraction (the
   // samples are few: without a margin the search fits their noise). [0, 1).
   double refine_margin = 0.0;
-  // Scan order of a sweep. true: wavefronts of mutually non-adjacent units,
-  // each scanned at once (in parallel with threads >= 2). false: one unit
-  // at a time in id order, the plain sweep kept as the test oracle. Both give
-  // the same planes (a unit reads only its neighbours' planes, and the
-  // wavefronts keep the order of every adjacent pair).
+  // Scan order of a sweep. true: wavefronts of mutually non-adjacent units
+  // (with threads >= 2 a unit is scanned as soon as its neighbours before it
+  // are done), the local search reading cached Hamming distances and
+  // skipping moves whose outcome is known. false: one unit at a time in id
+  // order, every cost read from the images and every move evaluated: the
+  // plain sweep kept as the test oracle. Both give the same planes (a unit
+  // reads only its neighbours' planes, and the wavefronts keep the order of
+  // every adjacent pair).
   bool wavefronts = true;
   // Planes are evaluated clamped to this range.
   double min_disparity = 0.0;
