@@ -67,6 +67,7 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
   CheckInputImage(left, "left");
   CheckInputImage(right, "right");
   CheckSameShape(left, right, "left", "right");
+  if (table) table->Check();
   const std::vector<Segment>& units = groups ? groups->groups : *segments;
   const std::size_t n = units.size();
   if (groups && groups->group_of.size() != (table ? table->size() : segments->size()))

@@ -36,6 +36,7 @@ void CheckSizes(std::size_t segments, std::size_t values, const char* what) {
 DisparityImage PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, int width, int height,
                               const RasterOptions& options, int threads) {
   options.Check();
+  table.Check();
   CheckSizes(table.size(), planes.size(), "planes");
   if (threads < 1) throw InvalidArgument("PaintDisparity: threads must be >= 1, got " + std::to_string(threads));
   DisparityImage out(width, height, 1, std::numeric_limits<float>::infinity());
@@ -74,6 +75,7 @@ DisparityImage PaintDisparity(const std::vector<Segment>& segments, const std::v
 
 Image<float> PaintSegmentValues(const SpanTable& table, const std::vector<float>& values, int width, int height,
                                 float fill) {
+  table.Check();
   CheckSizes(table.size(), values.size(), "values");
   Image<float> out(width, height, 1, fill);
   for (std::size_t i = 0; i < table.size(); ++i)

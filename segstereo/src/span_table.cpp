@@ -1,8 +1,30 @@
 #include "segstereo/span_table.hpp"
 
 #include <algorithm>
+#include <string>
+
+#include "segstereo/errors.hpp"
 
 namespace segstereo {
+
+void SpanTable::Check() const {
+  if (offset.empty()) {
+    if (!spans.empty() || !y0.empty() || !y1.empty())
+      throw InvalidArgument("SpanTable: spans or rows without offsets");
+    return;
+  }
+  const std::size_t n = offset.size() - 1;
+  if (y0.size() != n || y1.size() != n)
+    throw InvalidArgument("SpanTable: " + std::to_string(n) + " entries but " + std::to_string(y0.size()) + " y0 and " +
+                          std::to_string(y1.size()) + " y1 values");
+  if (offset.front() != 0) throw InvalidArgument("SpanTable: the first offset must be 0");
+  for (std::size_t i = 0; i < n; ++i)
+    if (offset[i + 1] < offset[i])
+      throw InvalidArgument("SpanTable: offset " + std::to_string(i + 1) + " is below offset " + std::to_string(i));
+  if (offset.back() != static_cast<std::int64_t>(spans.size()))
+    throw InvalidArgument("SpanTable: the last offset is " + std::to_string(offset.back()) + ", the table holds " +
+                          std::to_string(spans.size()) + " spans");
+}
 
 void AppendSpans(const Segment& s, SpanTable* t) {
   if (t->offset.empty()) t->offset.push_back(0);

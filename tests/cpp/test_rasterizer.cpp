@@ -88,9 +88,22 @@ TEST(Rasterizer, ThreadsPaintTheOneThreadImage) {
   planes.push_back(planes[1]);
   EXPECT_THROW(PaintDisparity(segs, planes, 30, 23, o, 2), InvalidArgument);
   EXPECT_THROW(PaintDisparity(segs, planes, 30, 23, o, 0), InvalidArgument);
-  // The span table paints what the segments paint.
   segs.pop_back();
   planes.pop_back();
+  // A malformed table is refused, not read out of bounds.
+  {
+    SpanTable bad = MakeSpanTable(segs);
+    bad.offset.back() += 1;
+    EXPECT_THROW(PaintDisparity(bad, std::vector<Plane>(bad.size()), 30, 23, o), InvalidArgument);
+    bad = MakeSpanTable(segs);
+    std::swap(bad.offset[3], bad.offset[4]);
+    EXPECT_THROW(PaintSegmentValues(bad, std::vector<float>(bad.size()), 30, 23, 0.f), InvalidArgument);
+    bad = MakeSpanTable(segs);
+    bad.y1.pop_back();
+    EXPECT_THROW(bad.Check(), InvalidArgument);
+    EXPECT_NO_THROW(SpanTable{}.Check());
+  }
+  // The span table paints what the segments paint.
   const SpanTable table = MakeSpanTable(segs);
   ASSERT_EQ(table.size(), segs.size());
   const DisparityImage from_table = PaintDisparity(table, planes, 30, 23, o, 2);

@@ -18,6 +18,9 @@ struct SpanTable {
   std::vector<std::int32_t> y0, y1;  // first and last row of segment i (no spans: y0 > y1)
 
   std::size_t size() const { return offset.empty() ? 0 : offset.size() - 1; }
+  // Throws InvalidArgument unless the offsets start at 0, never decrease and
+  // end at spans.size(), with one y0/y1 per entry (an empty table is fine).
+  void Check() const;
   const Span* begin(std::size_t i) const { return spans.data() + offset[i]; }
   const Span* end(std::size_t i) const { return spans.data() + offset[i + 1]; }
 };
