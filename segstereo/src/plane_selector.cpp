@@ -142,8 +142,9 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       } else {
         take(units[i]);
       }
-      // Row order: the right-view reads of one candidate then walk rows.
-      std::sort(out, out + k, [](const Sample& a, const Sample& b) { return a.y != b.y ? a.y < b.y : a.x < b.x; });
+      // Member after member, each in row order. Not sorted by row: the cost
+      // sums are integers (the order cannot change them), and sorting cost
+      // more than the locality it bought (selection 153 -> 143 ms at 6 MP).
       made[i] = static_cast<std::size_t>(k);
     }
   });
