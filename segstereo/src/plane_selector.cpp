@@ -6,6 +6,11 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <cstring>
+
+#if defined(__SSE4_1__)
+#include <smmintrin.h>
+#endif
 
 #include "segstereo/census.hpp"
 #include "segstereo/errors.hpp"
@@ -24,7 +29,8 @@ void PlaneSelectorOptions::Check() const {
   if (!(max_disparity >= min_disparity)) throw InvalidArgument("PlaneSelectorOptions: max_disparity < min_disparity");
   if (!(refine_margin >= 0 && refine_margin < 1))
     throw InvalidArgument("PlaneSelectorOptions.refine_margin must be in [0, 1)");
-  if (!(refine_step > 0)) throw InvalidArgument("PlaneSelectorOptions.refine_step must be > 0");
+  if (!(refine_step > 0 && refine_step <= 4096))
+    throw InvalidArgument("PlaneSelectorOptions.refine_step must be in (0, 4096] pixels");
   if (!(refine_min_step > 0 && refine_min_step <= refine_step))
     throw InvalidArgument("PlaneSelectorOptions.refine_min_step must be in (0, refine_step]");
   const CensusPattern p = NamedCensus(pattern);
@@ -217,7 +223,9 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
   // plane reaches.
   constexpr int kFracBits = 8;
   constexpr std::int64_t kOne = std::int64_t{1} << kFracBits;
-  constexpr double kFixedLimit = 1099511627776.0;  // 2^40 px: beyond any view, and no int64 overflow
+  // 2^22 px: beyond any view's width, and a disparity plus a move's offset
+  // (at most refine_step = 4096 px) fits 32 bits in fixed point.
+  constexpr double kFixedLimit = 4194304.0;
   auto to_fixed = [&](double d) {
     // Nearest, halves up (floor is inlined; llrint is a library call here).
     return static_cast<std::int64_t>(std::floor(std::clamp(d, -kFixedLimit, kFixedLimit) * static_cast<double>(kOne) + 0.5));
@@ -271,13 +279,14 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
   // every cost evaluation, and two workers' scratch in one line would make
   // the threads fight over it (false sharing).
   struct alignas(64) Scratch {
-    std::vector<std::int64_t> d;     // current fixed-point disparity per sample (unclamped)
-    std::vector<std::int64_t> base;  // integer disparity at the window's centre per sample
+    std::vector<std::int32_t> d;     // current fixed-point disparity per sample (unclamped)
+    std::vector<std::int32_t> base;  // integer disparity at the window's centre per sample
     std::vector<std::int8_t> h;      // kSpan Hamming distances per sample; -1: outside the right view
-    std::vector<std::int64_t> tx, ty;  // the slope moves' offsets per sample at the current step
+    std::vector<std::int32_t> tx, ty;  // the slope moves' offsets per sample at the current step
     std::int64_t evaluations = 0;
   };
   const bool cached = o.wavefronts;
+  const std::int32_t dmin32 = static_cast<std::int32_t>(dmin), dmax32 = static_cast<std::int32_t>(dmax);
   auto load_local = [&](std::size_t i, const Plane& p, Scratch* sc) {
     const std::size_t m = first[i + 1] - first[i];
     sc->d.resize(m);
@@ -287,46 +296,100 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     if (cached) sc->h.resize(m * kSpan);
     for (std::size_t k = 0; k < m; ++k) {
       const Sample& s = samples[first[i] + k];
-      sc->d[k] = to_fixed(p(s.x, s.y));
+      sc->d[k] = static_cast<std::int32_t>(to_fixed(p(s.x, s.y)));
       if (!cached) continue;
-      const std::int64_t b = std::clamp(sc->d[k], dmin, dmax) >> kFracBits;
+      const std::int32_t b = std::clamp(sc->d[k], dmin32, dmax32) >> kFracBits;
       sc->base[k] = b;
       const std::uint32_t* row = cr.get() + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
       for (int j = 0; j < kSpan; ++j) {
-        const std::int64_t xr = s.x - (b - kLocal + j);
+        const std::int64_t xr = s.x - (static_cast<std::int64_t>(b) - kLocal + j);
         sc->h[k * kSpan + static_cast<std::size_t>(j)] =
             static_cast<std::int8_t>(xr < 0 || xr >= w ? -1 : __builtin_popcount(s.census ^ row[xr]));
       }
     }
   };
   // Cost with every sample's disparity moved by sign * (t ? t[k] : tc).
-  auto local_cost = [&](std::size_t i, const std::int64_t* t, std::int64_t tc, std::int64_t sign, Scratch* sc) {
+  auto local_cost = [&](std::size_t i, const std::int32_t* t, std::int32_t tc, std::int32_t sign, Scratch* sc) {
     const std::size_t m = first[i + 1] - first[i];
     const Sample* smp = samples.data() + first[i];
+    const std::int32_t* d = sc->d.data();
+    const std::int32_t* base = sc->base.data();
+    const std::int8_t* hh = sc->h.data();
     std::int64_t sum = 0, out = 0;
-    for (std::size_t k = 0; k < m; ++k) {
-      const std::int64_t D = sc->d[k] + sign * (t ? t[k] : tc);
-      if (!cached) {
-        const std::int64_t v = term(smp[k], D);
-        if (v < 0) ++out;
-        else sum += v;
-        continue;
+    auto read = [&](std::size_t k, std::int32_t D) {  // from the images
+      const std::int64_t v = term(smp[k], D);
+      if (v < 0) ++out;
+      else sum += v;
+    };
+    // One sample from the cached window (or the images beyond it).
+    auto one = [&](std::size_t k, std::int32_t D) {
+      const std::int32_t dc = std::clamp(D, dmin32, dmax32);
+      const std::int32_t j = (dc >> kFracBits) - base[k] + kLocal;
+      if (static_cast<std::uint32_t>(j) >= static_cast<std::uint32_t>(kSpan - 1)) {
+        read(k, D);
+        return;
       }
-      const std::int64_t dc = std::clamp(D, dmin, dmax);
-      const std::int64_t j = (dc >> kFracBits) - sc->base[k] + kLocal;
-      if (static_cast<std::uint64_t>(j) >= static_cast<std::uint64_t>(kSpan - 1)) {
-        const std::int64_t v = term(smp[k], D);  // beyond the cached window: read the images
-        if (v < 0) ++out;
-        else sum += v;
-        continue;
-      }
-      const std::int8_t* h = sc->h.data() + k * kSpan + static_cast<std::size_t>(j);
-      if ((h[0] | h[1]) < 0) {
+      const std::int8_t* h = hh + k * kSpan + static_cast<std::size_t>(j);
+      const std::int32_t h0 = h[0], h1 = h[1];
+      if ((h0 | h1) < 0) {
         ++out;
-        continue;
+        return;
       }
-      const std::int64_t f = dc & (kOne - 1);
-      sum += (kOne - f) * h[0] + f * h[1];
+      // (1 - f) h0 + f h1 in 1/256 units.
+      sum += (h0 << kFracBits) + (dc & static_cast<std::int32_t>(kOne - 1)) * (h1 - h0);
+    };
+    std::size_t k = 0;
+    if (!cached) {
+      for (; k < m; ++k) read(k, d[k] + sign * (t ? t[k] : tc));
+    } else {
+#if defined(__SSE4_1__)
+      // Four samples at a time: the same integer terms (the sum cannot
+      // depend on their order); a group with a sample beyond the window
+      // goes one by one.
+      const __m128i vmin = _mm_set1_epi32(dmin32), vmax = _mm_set1_epi32(dmax32);
+      const __m128i vlocal = _mm_set1_epi32(kLocal), vjmax = _mm_set1_epi32(kSpan - 2);
+      const __m128i vfrac = _mm_set1_epi32(static_cast<std::int32_t>(kOne - 1)), zero = _mm_setzero_si128();
+      const __m128i vneg = _mm_set1_epi32(sign < 0 ? -1 : 0), vtc = _mm_set1_epi32(tc);
+      const __m128i vstep = _mm_setr_epi32(0, kSpan, 2 * kSpan, 3 * kSpan);
+      __m128i acc = zero;
+      std::int64_t outs = 0;
+      for (; k + 4 <= m; k += 4) {
+        const __m128i tv = t ? _mm_loadu_si128(reinterpret_cast<const __m128i*>(t + k)) : vtc;
+        // sign * t with sign = +-1: negate by (t ^ -1) - (-1).
+        const __m128i off = _mm_sub_epi32(_mm_xor_si128(tv, vneg), vneg);
+        const __m128i D = _mm_add_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(d + k)), off);
+        const __m128i dc = _mm_min_epi32(_mm_max_epi32(D, vmin), vmax);
+        const __m128i j = _mm_sub_epi32(_mm_add_epi32(_mm_srai_epi32(dc, kFracBits), vlocal),
+                                        _mm_loadu_si128(reinterpret_cast<const __m128i*>(base + k)));
+        // In the window: 0 <= j < kSpan - 1.
+        const __m128i bad = _mm_or_si128(_mm_cmplt_epi32(j, zero), _mm_cmpgt_epi32(j, vjmax));
+        if (_mm_movemask_epi8(bad) != 0) {
+          for (std::size_t q = k; q < k + 4; ++q) one(q, d[q] + sign * (t ? t[q] : tc));
+          continue;
+        }
+        const __m128i idx = _mm_add_epi32(j, _mm_add_epi32(_mm_set1_epi32(static_cast<std::int32_t>(k * kSpan)), vstep));
+        alignas(16) std::int32_t ix[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(ix), idx);
+        auto pair = [&](int lane) {  // h[j], h[j + 1] of one sample as one 16-bit load
+          std::uint16_t v;
+          std::memcpy(&v, hh + ix[lane], sizeof v);
+          return static_cast<int>(v);
+        };
+        const __m128i pr = _mm_setr_epi32(pair(0), pair(1), pair(2), pair(3));
+        const __m128i h0 = _mm_srai_epi32(_mm_slli_epi32(pr, 24), 24);  // the first byte, signed
+        const __m128i h1 = _mm_srai_epi32(_mm_slli_epi32(pr, 16), 24);  // the second
+        const __m128i gone = _mm_cmplt_epi32(_mm_or_si128(h0, h1), zero);  // outside the right view
+        outs += __builtin_popcount(static_cast<unsigned>(_mm_movemask_ps(_mm_castsi128_ps(gone))));
+        const __m128i term4 =
+            _mm_add_epi32(_mm_slli_epi32(h0, kFracBits), _mm_mullo_epi32(_mm_and_si128(dc, vfrac), _mm_sub_epi32(h1, h0)));
+        acc = _mm_add_epi32(acc, _mm_andnot_si128(gone, term4));
+      }
+      alignas(16) std::int32_t lanes[4];
+      _mm_store_si128(reinterpret_cast<__m128i*>(lanes), acc);
+      sum += static_cast<std::int64_t>(lanes[0]) + lanes[1] + lanes[2] + lanes[3];
+      out += outs;
+#endif
+      for (; k < m; ++k) one(k, d[k] + sign * (t ? t[k] : tc));
     }
     ++sc->evaluations;
     return finish(sum, out, m);
@@ -384,11 +447,11 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     for (double delta = o.refine_step; delta >= o.refine_min_step * 0.999; delta *= 0.5) {
       // Moves 0-5: offset +-delta, slope in x by +-delta across the width and
       // in y across the height (pivoting at the centroid).
-      const std::int64_t tc = to_fixed(delta);
+      const std::int32_t tc = static_cast<std::int32_t>(to_fixed(delta));
       for (std::size_t k = 0; k < m; ++k) {
         const Sample& s = samples[first[i] + k];
-        sc->tx[k] = to_fixed(delta / ex * (s.x - cx));
-        sc->ty[k] = to_fixed(delta / ey * (s.y - cy));
+        sc->tx[k] = static_cast<std::int32_t>(to_fixed(delta / ex * (s.x - cx)));
+        sc->ty[k] = static_cast<std::int32_t>(to_fixed(delta / ey * (s.y - cy)));
       }
       // known[k] == version: move k was rejected in the current state, or
       // undoes the last accepted move (back to a state with a higher cost),
@@ -401,8 +464,8 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
         improved = false;
         for (int k = 0; k < 6; ++k) {
           if (cached && known[k] == version) continue;
-          const std::int64_t sign = k % 2 ? -1 : 1;
-          const std::int64_t* t = k < 2 ? nullptr : k < 4 ? sc->tx.data() : sc->ty.data();
+          const std::int32_t sign = k % 2 ? -1 : 1;
+          const std::int32_t* t = k < 2 ? nullptr : k < 4 ? sc->tx.data() : sc->ty.data();
           const double c = local_cost(i, t, tc, sign, sc);
           if (!(c < own[i] * keep - 1e-9)) {
             known[k] = version;
