@@ -126,6 +126,9 @@ TEST(PlaneSelector, PassesZeroChangesNothingAndBadInputThrows) {
   o = PlaneSelectorOptions{};
   o.keep_ratio = 0;
   EXPECT_THROW(o.Check(), InvalidArgument);
+  o = PlaneSelectorOptions{};
+  o.refine_step = 5000;  // beyond the 32-bit fixed-point range of a move
+  EXPECT_THROW(o.Check(), InvalidArgument);
 }
 
 // The wavefront schedule (in parallel or not, with the cached and pruned

@@ -46,7 +46,7 @@ struct PlaneSelectorOptions {
   // cost interpolates between integer disparities, so this reaches sub-pixel
   // precision. refine_area = 0: every segment; < 0: none.
   std::int64_t refine_area = 64;
-  double refine_step = 2.0;     // > 0, pixels
+  double refine_step = 2.0;     // (0, 4096], pixels
   double refine_min_step = 0.25;  // (0, refine_step]
   // A perturbation is kept only if it lowers the cost by this fraction (the
   // samples are few: without a margin the search fits their noise). [0, 1).
