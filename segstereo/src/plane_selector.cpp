@@ -123,6 +123,11 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       std::int64_t next = m > 0 ? area / (2 * m) : 0;
       auto take_spans = [&](const Span* b, const Span* e) {
         for (const Span* sp = b; sp != e; ++sp) {
+          // Samples index both views: a span outside them is an error, not a stray read.
+          if (sp->y < 0 || sp->y >= left.height || sp->x0 < 0 || sp->x1 > w || sp->x0 >= sp->x1)
+            throw InvalidArgument("SelectPlanes: unit " + std::to_string(i) + " has a span (y=" + std::to_string(sp->y) +
+                                  ", x0=" + std::to_string(sp->x0) + ", x1=" + std::to_string(sp->x1) +
+                                  ") outside the " + std::to_string(w) + "x" + std::to_string(left.height) + " image");
           const std::int64_t len = sp->x1 - sp->x0;
           while (k < m && next < seen + len) {
             out[k] = {static_cast<std::int32_t>(sp->x0 + (next - seen)), sp->y, 0u};

@@ -39,6 +39,10 @@ DisparityImage PaintDisparity(const SpanTable& table, const std::vector<Plane>& 
   table.Check();
   CheckSizes(table.size(), planes.size(), "planes");
   if (threads < 1) throw InvalidArgument("PaintDisparity: threads must be >= 1, got " + std::to_string(threads));
+  // The painted spans checked once, before the bands skip segments by their rows.
+  for (std::size_t i = 0; i < table.size(); ++i)
+    if (planes[i].valid)
+      for (const Span* s = table.begin(i); s != table.end(i); ++s) CheckSpan(*s, width, height, static_cast<std::int32_t>(i));
   DisparityImage out(width, height, 1, std::numeric_limits<float>::infinity());
   const double lo = options.min_disparity, hi = options.max_disparity;
   // Threads paint bands of rows: each walks the segments whose rows meet its
@@ -53,7 +57,6 @@ DisparityImage PaintDisparity(const SpanTable& table, const std::vector<Plane>& 
         const Plane& p = planes[i];
         if (!p.valid || table.y1[i] < y0 || table.y0[i] >= y1) continue;
         for (const Span* s = table.begin(i); s != table.end(i); ++s) {
-          CheckSpan(*s, width, height, static_cast<std::int32_t>(i));
           if (s->y < y0 || s->y >= y1) continue;
           float* row = out.row(s->y);
           // Incremental evaluation along the span would accumulate rounding;

@@ -306,5 +306,4 @@ SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments,
   return GroupFromEdges(segments, std::move(adjacency), min_area, describe);
 }
 
-
 }  // namespace segstereo

@@ -200,6 +200,10 @@ TEST(PlaneSelector, SpanTableGivesTheSegmentsPlanes) {
     ASSERT_EQ(a[g].b, b[g].b) << g;
     ASSERT_EQ(a[g].c, b[g].c) << g;
   }
+  SpanTable outside = table;  // a span below the image
+  outside.spans.back().y = f.scene.left.height();
+  EXPECT_THROW(SelectPlanes(f.scene.left.view(), f.scene.right.view(), outside, f.groups, graph, reliable, o, &b),
+               InvalidArgument);
   SpanTable empty = table;
   empty.spans.clear();
   for (auto& off : empty.offset) off = 0;

@@ -101,6 +101,12 @@ TEST(Rasterizer, ThreadsPaintTheOneThreadImage) {
     bad = MakeSpanTable(segs);
     bad.y1.pop_back();
     EXPECT_THROW(bad.Check(), InvalidArgument);
+    bad = MakeSpanTable(segs);  // a painted span below the image: refused with any thread count
+    ASSERT_TRUE(planes.back().valid);
+    bad.spans.back().y = 23;
+    bad.y1.back() = 23;
+    for (int threads : {1, 2})
+      EXPECT_THROW(PaintDisparity(bad, planes, 30, 23, o, threads), InvalidArgument) << threads;
     EXPECT_NO_THROW(SpanTable{}.Check());
   }
   // The span table paints what the segments paint.

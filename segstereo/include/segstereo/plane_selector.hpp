@@ -87,6 +87,7 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
 
 // The same with the groups' members' spans from a span table (entry i:
 // segment i), the Segments themselves no longer needed. Identical planes.
+// Either form throws InvalidArgument for a span outside the views.
 void SelectPlanes(const ImageView& left, const ImageView& right, const SpanTable& spans, const SegmentGroups& groups,
                   const SegmentGraph& graph, const std::vector<bool>& reliable, const PlaneSelectorOptions& options,
                   std::vector<Plane>* planes, PlaneSelectorStats* stats = nullptr, int threads = 1);
