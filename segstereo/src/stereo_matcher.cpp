@@ -256,6 +256,21 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   std::vector<SampledRow> lrows, rrows;
   std::int64_t right_segments = 0;
   double seg_ms[2] = {0, 0};  // per view
+  // A view segmented as a stream: its runs on the sampled rows and its
+  // adjacency are collected as each segment closes, and per_segment keeps
+  // what else the caller needs of it; no Segment is kept.
+  auto stream_view = [&](const ImageView& v, const SegmenterOptions& vo, std::vector<SampledRow>* rows,
+                         std::vector<std::pair<std::int32_t, std::int32_t>>* adjacency, const auto& per_segment) {
+    *rows = MakeSampledRows(sampled);
+    LineSegmenter segmenter(v.width, v.channels, v.type, vo, v.height);
+    segmenter.SetCallback([&](Segment&& s) {
+      CollectSampledRuns(s, false, rows);
+      for (std::int32_t nb : s.earlier_neighbours) adjacency->emplace_back(nb, s.id);
+      per_segment(s);
+    });
+    segmenter.PushRows(v);
+    segmenter.Finish();
+  };
   detail::RunPair(
       o.threads >= 2,
       [&] {
@@ -266,17 +281,10 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
           // (a Segment with its three heap blocks is never kept).
           std::vector<Segment> descriptors;
           std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
-          lrows = MakeSampledRows(sampled);
-          left_spans.offset.push_back(0);
-          LineSegmenter segmenter(left.width, left.channels, left.type, so_left, left.height);
-          segmenter.SetCallback([&](Segment&& s) {
+          stream_view(left, so_left, &lrows, &adjacency, [&](const Segment& s) {
             AppendSpans(s, &left_spans);
-            CollectSampledRuns(s, false, &lrows);
-            for (std::int32_t nb : s.earlier_neighbours) adjacency.emplace_back(nb, s.id);
             descriptors.push_back(Descriptor(s));
           });
-          segmenter.PushRows(left);
-          segmenter.Finish();
           const auto a1 = Clock::now();
           FinishSampledRows(left, iscale, false, &lrows);
           lg = GroupSmallSegments(descriptors, std::move(adjacency), group_area);
@@ -301,15 +309,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
         if (stream_right) {
           std::vector<SegmentSummary> summaries;
           std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
-          rrows = MakeSampledRows(sampled);
-          LineSegmenter segmenter(right.width, right.channels, right.type, so_right, right.height);
-          segmenter.SetCallback([&](Segment&& s) {
-            summaries.push_back(Summarise(s));
-            for (std::int32_t nb : s.earlier_neighbours) adjacency.emplace_back(nb, s.id);
-            CollectSampledRuns(s, false, &rrows);
-          });
-          segmenter.PushRows(right);
-          segmenter.Finish();
+          stream_view(right, so_right, &rrows, &adjacency, [&](const Segment& s) { summaries.push_back(Summarise(s)); });
           right_segments = static_cast<std::int64_t>(summaries.size());
           const auto b1 = Clock::now();
           FinishSampledRows(right, iscale, false, &rrows);
