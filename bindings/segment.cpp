@@ -150,13 +150,15 @@ void BindSegment(py::module_& m) {
       .def_readwrite("min_segment_area", &SegmenterOptions::min_segment_area)
       .def_readwrite("neighbours", &SegmenterOptions::neighbours)
       .def_readwrite("keep_spans", &SegmenterOptions::keep_spans)
+      .def_readwrite("second_moments", &SegmenterOptions::second_moments)
       .def_readwrite("input_max", &SegmenterOptions::input_max)
       .def("check", &SegmenterOptions::Check, "Raises ValueError naming the first field out of range.")
       .def_property_readonly_static("fields", [](py::object) {
         return std::vector<std::string>{"colour",         "smoothing",          "run_threshold",
                                         "step_threshold", "link_threshold",     "absorb_transitions",
                                         "connectivity",   "edge_samples",       "min_segment_area",
-                                        "neighbours",     "keep_spans",         "input_max"};
+                                        "neighbours",     "keep_spans",         "second_moments",
+                                        "input_max"};
       });
 
   m.def(

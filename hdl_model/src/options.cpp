@@ -55,6 +55,8 @@ void HwOptions::Check() const {
   if (segmenter.neighbours)
     Fail("segmenter.neighbours", "false (the fabric builds no adjacency lists; the processor derives them)", "true");
   if (segmenter.keep_spans) Fail("segmenter.keep_spans", "false (the run map goes to DDR instead)", "true");
+  if (!segmenter.second_moments)
+    Fail("segmenter.second_moments", "true (the modelled fabric accumulates the sums of squares)", "false");
   if (!(min_segment_fraction >= 0 && min_segment_fraction < 1))
     Fail("min_segment_fraction", "in [0, 1)", Str(min_segment_fraction));
   AtLeast("input_fifo_depth", input_fifo_depth, 1);

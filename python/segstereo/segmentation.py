@@ -16,7 +16,7 @@ from . import _core
 __all__ = ["Segmentation", "LineSegmenter", "segment", "segment_overlay", "segmenter_options"]
 
 
-_BOOL_FIELDS = ("colour", "absorb_transitions", "neighbours", "keep_spans")
+_BOOL_FIELDS = ("colour", "absorb_transitions", "neighbours", "keep_spans", "second_moments")
 
 
 def segmenter_options(**options: Any) -> "_core.SegmenterOptions":
@@ -114,7 +114,7 @@ def segment(image: np.ndarray, *, labels: bool = True, **options: Any) -> Segmen
     ``SegmenterOptions`` by name (``colour``, ``smoothing``, ``run_threshold``,
     ``step_threshold``, ``link_threshold``, ``connectivity``, ``edge_samples``,
     ``absorb_transitions``, ``min_segment_area``, ``neighbours``, ``keep_spans``,
-    ``input_max``). ``labels``: also
+    ``second_moments``, ``input_max``). ``labels``: also
     return the int32 label image. The GIL is released while segmenting.
     """
     opt = segmenter_options(**options)

@@ -197,30 +197,36 @@ struct alignas(128) Lists {
 };
 static_assert(sizeof(Lists) == 128, "two cache lines");
 
-// Runs of one row, structure of arrays. Run i covers [bounds[i], bounds[i+1]).
+// Runs of one row. Run i covers [bounds[i], bounds[i+1]); its channel sums
+// and sums of squares are interleaved per run (Moments<C>(i): C sums, then C
+// sums of squares), so that the run detector, which stores them at every
+// pixel, needs one base pointer instead of 2C (with 2C the colour loop ran
+// out of registers and spilled its loop state).
 struct RowRuns {
   int count = 0;
   std::vector<std::int32_t> bounds;
   std::vector<std::int32_t> label;
   std::vector<std::int32_t> first_prev;  // Link: the first run of the previous row it overlaps
-  std::vector<std::int64_t> sum[kMaxChannels];
-  std::vector<std::int64_t> sum_sq[kMaxChannels];
+  std::vector<std::int64_t> moments;
 
   void Allocate(int width, int channels) {
     const std::size_t w = static_cast<std::size_t>(width);
     bounds.assign(w + 1, 0);
     label.assign(w, 0);
     first_prev.assign(w, 0);
-    for (int c = 0; c < channels; ++c) {
-      sum[c].assign(w, 0);
-      sum_sq[c].assign(w, 0);
-    }
+    moments.assign(w * 2 * static_cast<std::size_t>(channels), 0);
+  }
+  template <int C>
+  std::int64_t* Moments(std::size_t i) {
+    return moments.data() + i * 2 * C;
+  }
+  template <int C>
+  const std::int64_t* Moments(std::size_t i) const {
+    return moments.data() + i * 2 * C;
   }
   std::size_t bytes() const {
-    std::size_t b = (bounds.capacity() + label.capacity() + first_prev.capacity()) * sizeof(std::int32_t);
-    for (int c = 0; c < kMaxChannels; ++c)
-      b += (sum[c].capacity() + sum_sq[c].capacity()) * sizeof(std::int64_t);
-    return b;
+    return (bounds.capacity() + label.capacity() + first_prev.capacity()) * sizeof(std::int32_t) +
+           moments.capacity() * sizeof(std::int64_t);
   }
 };
 
@@ -290,7 +296,9 @@ inline BlockStats SmallGreyBlock(const std::uint16_t* row, int x) {
 }
 
 // kSmall: every work value is below 2^14 (8-bit input), which allows SIMD for grey.
-template <int C, bool kSmall>
+// kSq: accumulate sums of squares (SegmenterOptions::second_moments); without
+// them the per-pixel loop stores C values a pixel instead of 2C.
+template <int C, bool kSmall, bool kSq>
 int DetectRuns(const std::uint16_t* row, int width, std::int64_t t_run, std::int64_t t_step, std::uint8_t* step_ok,
                RowRuns& out) {
   // p(c, x): channel c of pixel x of the interleaved work row.
@@ -325,12 +333,9 @@ int DetectRuns(const std::uint16_t* row, int width, std::int64_t t_run, std::int
     }
   }
   std::int32_t* bounds = out.bounds.data();
-  std::int64_t* sum_out[C];
-  std::int64_t* sq_out[C];
+  std::int64_t* const mom = out.moments.data();  // run i: mom[2Ci + c] sums, mom[2Ci + C + c] squares
   std::int64_t s[C], q[C];
   for (int c = 0; c < C; ++c) {
-    sum_out[c] = out.sum[c].data();
-    sq_out[c] = out.sum_sq[c].data();
     s[c] = p(c, 0);
     q[c] = s[c] * s[c];
   }
@@ -358,7 +363,7 @@ int DetectRuns(const std::uint16_t* row, int width, std::int64_t t_run, std::int
         if (ok) {
           for (int c = 0; c < C; ++c) {
             s[c] += bs[c];
-            q[c] += bq[c];
+            if constexpr (kSq) q[c] += bq[c];
           }
           n += kBlock;
           tn += kBlock * t_run;
@@ -378,8 +383,8 @@ int DetectRuns(const std::uint16_t* row, int width, std::int64_t t_run, std::int
       }
       bounds[idx + 1] = x;
       for (int c = 0; c < C; ++c) {
-        sum_out[c][idx] = s[c];
-        sq_out[c][idx] = q[c];
+        mom[idx * 2 * C + c] = s[c];
+        if constexpr (kSq) mom[idx * 2 * C + C + c] = q[c];
       }
       idx += 1 - static_cast<std::int64_t>(ok);
       const std::int64_t keep = -static_cast<std::int64_t>(ok);  // all ones: continue; 0: restart
@@ -387,14 +392,14 @@ int DetectRuns(const std::uint16_t* row, int width, std::int64_t t_run, std::int
       tn = (tn & keep) + t_run;
       for (int c = 0; c < C; ++c) {
         s[c] = (s[c] & keep) + v[c];
-        q[c] = (q[c] & keep) + v[c] * v[c];
+        if constexpr (kSq) q[c] = (q[c] & keep) + v[c] * v[c];
       }
     }
   }
   bounds[idx + 1] = width;
   for (int c = 0; c < C; ++c) {
-    sum_out[c][idx] = s[c];
-    sq_out[c][idx] = q[c];
+    mom[idx * 2 * C + c] = s[c];
+    if constexpr (kSq) mom[idx * 2 * C + C + c] = q[c];  // else the squares stay 0 (Allocate)
   }
   return static_cast<int>(idx + 1);
 }
@@ -439,12 +444,11 @@ int AbsorbTransitions(const std::uint16_t* row, int count, RowRuns& runs) {
     const int target = out - cont;
     const std::int64_t keep = -static_cast<std::int64_t>(cont);
     b[target + 1] = b[i + 1];
-    for (int c = 0; c < C; ++c) {
-      std::int64_t* sum = runs.sum[c].data();
-      std::int64_t* sq = runs.sum_sq[c].data();
-      const std::int64_t si = sum[i], qi = sq[i];  // read before target may overwrite them (target <= i)
-      sum[target] = (sum[target] & keep) + si;
-      sq[target] = (sq[target] & keep) + qi;
+    std::int64_t* const mi = runs.Moments<C>(static_cast<std::size_t>(i));
+    std::int64_t* const mt = runs.Moments<C>(static_cast<std::size_t>(target));
+    for (int c = 0; c < 2 * C; ++c) {
+      const std::int64_t v = mi[c];  // read before target may overwrite it (target <= i)
+      mt[c] = (mt[c] & keep) + v;
     }
     out = target + 1;
   }
@@ -672,9 +676,10 @@ struct LineSegmenter::Impl {
     const std::int32_t x1 = cur.bounds[static_cast<std::size_t>(i) + 1];
     const std::int64_t n = x1 - x0;
     s.area += n;
+    const std::int64_t* m = cur.Moments<C>(static_cast<std::size_t>(i));
     for (int c = 0; c < C; ++c) {
-      s.sum[c] += cur.sum[c][static_cast<std::size_t>(i)];
-      s.sum_sq[c] += cur.sum_sq[c][static_cast<std::size_t>(i)];
+      s.sum[c] += m[c];
+      s.sum_sq[c] += m[C + c];
     }
     s.sum_x += n * (x0 + x1 - 1) / 2;  // x0 + ... + x1-1 (n * (2 x0 + n - 1) is even)
     s.sum_y += n * y;
@@ -814,7 +819,8 @@ struct LineSegmenter::Impl {
     const std::int64_t lim = t_link * nr * nq;
     unsigned ok = 1;
     for (int c = 0; c < C; ++c) {
-      const std::int64_t d = cur.sum[c][static_cast<std::size_t>(i)] * nq - prev.sum[c][static_cast<std::size_t>(k)] * nr;
+      const std::int64_t d = cur.Moments<C>(static_cast<std::size_t>(i))[c] * nq -
+                             prev.Moments<C>(static_cast<std::size_t>(k))[c] * nr;
       ok &= static_cast<unsigned>(static_cast<std::uint64_t>(d + lim) <= static_cast<std::uint64_t>(2 * lim));
     }
     return ok != 0;
@@ -847,9 +853,10 @@ struct LineSegmenter::Impl {
     s.area = n;
     s.sum_x = n * (x0 + x1 - 1) / 2;
     s.sum_y = n * y;
+    const std::int64_t* m = cur.Moments<C>(static_cast<std::size_t>(i));
     for (int c = 0; c < C; ++c) {
-      s.sum[c] = cur.sum[c][static_cast<std::size_t>(i)];
-      s.sum_sq[c] = cur.sum_sq[c][static_cast<std::size_t>(i)];
+      s.sum[c] = m[c];
+      s.sum_sq[c] = m[C + c];
     }
     s.merged = s.dirty = s.spans_unsorted = s.earlier_unsorted = false;
     s.sample_row = -1;
@@ -971,8 +978,9 @@ struct LineSegmenter::Impl {
   template <int C>
   std::int64_t GreySum(const RowRuns& r, int i) const {
     const std::size_t u = static_cast<std::size_t>(i);
-    if constexpr (C == 1) return r.sum[0][u];
-    else return r.sum[0][u] + 2 * r.sum[1][u] + r.sum[2][u];
+    const std::int64_t* m = r.Moments<C>(u);
+    if constexpr (C == 1) return m[0];
+    else return m[0] + 2 * m[1] + m[2];
   }
   // Sub-pixel boundary at the start of run i (between runs i-1 and i).
   template <int C>
@@ -1221,8 +1229,14 @@ struct LineSegmenter::Impl {
   template <int C>
   void SegmentRow(int y) {
     const std::uint16_t* row = filter.Row();
-    cur.count = type == PixelType::kU8 ? DetectRuns<C, true>(row, width, t_run, t_step, step_ok.data(), cur)
-                                       : DetectRuns<C, false>(row, width, t_run, t_step, step_ok.data(), cur);
+    const bool u8 = type == PixelType::kU8;
+    std::uint8_t* ok = step_ok.data();
+    if (opt.second_moments)
+      cur.count = u8 ? DetectRuns<C, true, true>(row, width, t_run, t_step, ok, cur)
+                     : DetectRuns<C, false, true>(row, width, t_run, t_step, ok, cur);
+    else
+      cur.count = u8 ? DetectRuns<C, true, false>(row, width, t_run, t_step, ok, cur)
+                     : DetectRuns<C, false, false>(row, width, t_run, t_step, ok, cur);
     if (opt.absorb_transitions) cur.count = AbsorbTransitions<C>(row, cur.count, cur);
     stats.runs += cur.count;
     stats.peak_runs_per_row = std::max(stats.peak_runs_per_row, cur.count);

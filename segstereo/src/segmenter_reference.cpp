@@ -124,7 +124,7 @@ Segmentation SegmentImageReference(const ImageView& image, const SegmenterOption
       for (int c = 0; c < nc; ++c) {
         const std::int64_t p = work.at(x, y, c);
         run.sum[c] += p;
-        run.sum_sq[c] += p * p;
+        if (options.second_moments) run.sum_sq[c] += p * p;
       }
     }
     runs.push_back(run);

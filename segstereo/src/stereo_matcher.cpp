@@ -233,6 +233,9 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   // The scanline path never reads the edge samples (they serve the
   // descriptor path): none (time and memory).
   if (scanline) so.edge_samples = 0;
+  // Nothing in the matcher reads the sums of squares (time: the run
+  // detector's per-pixel stores).
+  so.second_moments = false;
   so_left = so_right = so;
   so_left.keep_spans = true;  // the painter needs the left spans
   so_right.keep_spans = true;  // sampled rows (streamed), or the descriptor path's right labels

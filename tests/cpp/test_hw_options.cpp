@@ -51,6 +51,7 @@ TEST(HwOptions, EveryBadFieldIsNamed) {
       {[](hdl::HwOptions& o) { o.bram36_available = -1; }, "bram36_available"},
       {[](hdl::HwOptions& o) { o.segmenter.neighbours = true; }, "segmenter.neighbours"},
       {[](hdl::HwOptions& o) { o.segmenter.keep_spans = true; }, "segmenter.keep_spans"},
+      {[](hdl::HwOptions& o) { o.segmenter.second_moments = false; }, "segmenter.second_moments"},
       {[](hdl::HwOptions& o) { o.segmenter.smoothing = 3; }, "smoothing"},
       {[](hdl::HwOptions& o) { o.min_segment_fraction = 1; }, "min_segment_fraction"},
   };

@@ -110,6 +110,7 @@ SegmenterOptions RandomOptions(std::mt19937& rng, bool colour) {
   o.keep_spans = rng() % 2 == 0;
   o.absorb_transitions = rng() % 4 != 0;
   o.neighbours = rng() % 8 != 0;
+  o.second_moments = rng() % 4 != 0;
   return o;
 }
 
@@ -119,7 +120,7 @@ std::string Describe(const ImageView& v, const SegmenterOptions& o) {
          std::to_string(o.step_threshold) + " T_link " + std::to_string(o.link_threshold) + " conn " +
          std::to_string(o.connectivity) + " K " + std::to_string(o.edge_samples) + " spans " +
          std::to_string(o.keep_spans) + " absorb " + std::to_string(o.absorb_transitions) + " neighbours " +
-         std::to_string(o.neighbours) + " input_max " +
+         std::to_string(o.neighbours) + " second_moments " + std::to_string(o.second_moments) + " input_max " +
          std::to_string(o.input_max);
 }
 
@@ -191,7 +192,7 @@ void ExpectConsistent(const ImageView& view, const SegmenterOptions& opt, const 
     ASSERT_EQ(s.sum_y, a.sy) << what << " segment " << i;
     for (int c = 0; c < nc; ++c) {
       ASSERT_EQ(s.sum[static_cast<std::size_t>(c)], a.sum[c]) << what << " segment " << i;
-      ASSERT_EQ(s.sum_sq[static_cast<std::size_t>(c)], a.sq[c]) << what << " segment " << i;
+      ASSERT_EQ(s.sum_sq[static_cast<std::size_t>(c)], opt.second_moments ? a.sq[c] : 0) << what << " segment " << i;
     }
     ASSERT_EQ(s.y0, a.y0) << what;
     ASSERT_EQ(s.y1, a.y1) << what;
@@ -850,6 +851,36 @@ TEST(SegmenterProperties, NeighboursOffChangesOnlyTheLists) {
   }
   EXPECT_GT(listed, a.size());  // the lists were not empty with neighbours on
   ExpectSameSegments(a, b, "neighbours off");
+}
+
+TEST(SegmenterProperties, NoSecondMomentsChangesOnlySumSq) {
+  // second_moments = false: every sum_sq 0, everything else as with them, on
+  // random images, types and options, grey and colour, through the block path
+  // (flat blobs) and the per-pixel path (noise).
+  std::mt19937 rng(77);
+  std::int64_t squares = 0;
+  for (int rep = 0; rep < 40; ++rep) {
+    const int w = 1 + static_cast<int>(rng() % 90), h = 1 + static_cast<int>(rng() % 50);
+    SegmenterOptions with = RandomOptions(rng, rng() % 2 == 0);
+    with.second_moments = true;
+    SegmenterOptions without = with;
+    without.second_moments = false;
+    auto img = MakeImage(w, h, 3, rng() % 2 ? PixelType::kU8 : PixelType::kU16, Layout::kPadded,
+                         test::BlobsAndNoise(static_cast<std::uint32_t>(rng()), w, h, rng() % 2 ? 255 : 65535,
+                                             static_cast<int>(rng() % 20)));
+    const std::string what = Describe(img.view, without);
+    auto a = SegmentImage(img.view, with).segments;
+    const auto b = SegmentImage(img.view, without).segments;
+    for (const Segment& s : b)
+      for (std::int64_t q : s.sum_sq) ASSERT_EQ(q, 0) << what;
+    for (Segment& s : a) {
+      for (std::int64_t q : s.sum_sq) squares += q != 0;
+      s.sum_sq.fill(0);
+    }
+    ExpectSameSegments(a, b, what);
+    if (HasFatalFailure()) return;
+  }
+  EXPECT_GT(squares, 500);  // the comparison had squares to drop
 }
 
 TEST(SegmenterProperties, NoEdgeSamplesChangesOnlyTheSamples) {

@@ -63,6 +63,11 @@ struct SegmenterOptions {
   // Fill Segment::spans (all runs of the segment). Costs memory proportional
   // to the number of runs of the live segments.
   bool keep_spans = false;
+  // Accumulate per-channel sums of squares (Segment::sum_sq, variance()).
+  // Off: every sum_sq is 0 and variance() is meaningless; the run detector
+  // then stores half as much per pixel (the matcher turns it off: nothing
+  // in it reads the squares).
+  bool second_moments = true;
   // The input value that corresponds to 255 in the 8-bit threshold units
   // (thresholds are scaled by round(T * input_max / 255)). 0 = the type's
   // maximum (255 for uint8, 65535 for uint16); e.g. 4095 for 12-bit data in
