@@ -57,11 +57,12 @@ class Segmentation:
     edge_x_right, edge_left, edge_right``. ``earlier_neighbours`` likewise with
     ``neighbour_offsets`` (each adjacency reported once, by the later id);
     :meth:`adjacency` gives the symmetric pairs. ``labels`` is the int32
-    label image (H x W) when it was asked for.
+    label image (H x W) when it was asked for. With ``second_moments=False``
+    ``sum_sq`` is 0 and ``var`` NaN.
     """
 
     def __init__(self, table: dict, labels: np.ndarray | None, width: int, height: int, channels: int,
-                 stats: dict):
+                 stats: dict, second_moments: bool = True):
         self.width = width
         self.height = height
         self.channels = channels
@@ -72,7 +73,7 @@ class Segmentation:
         area = self.area.astype(np.float64)
         safe = np.maximum(area, 1.0)
         self.mean = self.sum / safe[:, None]
-        self.var = self.sum_sq / safe[:, None] - self.mean**2
+        self.var = self.sum_sq / safe[:, None] - self.mean**2 if second_moments else np.full_like(self.mean, np.nan)
         self.cx = self.sum_x / safe
         self.cy = self.sum_y / safe
 
@@ -101,9 +102,9 @@ class Segmentation:
         return pairs.reshape(-1, 2)
 
 
-def _from_core(out: dict) -> Segmentation:
+def _from_core(out: dict, second_moments: bool = True) -> Segmentation:
     return Segmentation(out["table"], out.get("labels"), out["width"], out["height"], out["channels"],
-                        out["stats"])
+                        out["stats"], second_moments)
 
 
 def segment(image: np.ndarray, *, labels: bool = True, **options: Any) -> Segmentation:
@@ -118,7 +119,7 @@ def segment(image: np.ndarray, *, labels: bool = True, **options: Any) -> Segmen
     return the int32 label image. The GIL is released while segmenting.
     """
     opt = segmenter_options(**options)
-    return _from_core(_core.segment_image(image, opt, bool(labels)))
+    return _from_core(_core.segment_image(image, opt, bool(labels)), opt.second_moments)
 
 
 class LineSegmenter:
@@ -151,7 +152,7 @@ class LineSegmenter:
     def take(self) -> Segmentation:
         table = self._seg.take()
         return Segmentation(table, None, self.width, self._seg.rows_pushed, self._seg.segment_channels,
-                            self._seg.stats)
+                            self._seg.stats, self._opt.second_moments)
 
     @property
     def rows_pushed(self) -> int:

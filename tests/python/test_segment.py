@@ -171,6 +171,24 @@ def test_no_edge_samples_changes_only_the_samples(colour):
     np.testing.assert_array_equal(streamed.area, none.area)
 
 
+@pytest.mark.parametrize("colour", [False, True])
+def test_no_second_moments_changes_only_sum_sq(colour):
+    img = blobs(57, 83, channels=3, seed=5)
+    a = segstereo.segment(img, colour=colour)
+    b = segstereo.segment(img, colour=colour, second_moments=False)
+    assert len(a) > 10 and np.count_nonzero(a.sum_sq) == a.sum_sq.size
+    assert not b.sum_sq.any() and np.isnan(b.var).all()
+    np.testing.assert_array_equal(a.labels, b.labels)
+    for key in ("area", "sum", "sum_x", "sum_y", "run_count", "edge_left", "edge_right", "earlier_neighbours"):
+        np.testing.assert_array_equal(getattr(a, key), getattr(b, key), err_msg=key)
+    s = segstereo.LineSegmenter(img.shape[1], 3, np.uint8, colour=colour, second_moments=False)
+    s.push_rows(img)
+    s.finish()
+    t = s.take()
+    assert not t.sum_sq.any() and np.isnan(t.var).all()
+    np.testing.assert_array_equal(t.sum, a.sum)
+
+
 def test_uint16_scaled_equals_uint8():
     img = blobs(25, 40, seed=5)
     a = segstereo.segment(img, smoothing=0, run_threshold=10, step_threshold=20, link_threshold=5)
