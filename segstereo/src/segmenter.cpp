@@ -27,6 +27,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__SSE4_1__)
+#include <smmintrin.h>
+#endif
 
 #include "segment_edges.hpp"
 #include "segstereo/errors.hpp"
@@ -295,7 +298,52 @@ inline BlockStats SmallGreyBlock(const std::uint16_t* row, int x) {
 #endif
 }
 
-// kSmall: every work value is below 2^14 (8-bit input), which allows SIMD for grey.
+// The three channels of an RGB block of 8-bit input (work values below 2^14):
+// the 24 interleaved values deinterleaved by byte shuffles, extremes by
+// PHMINPOSUW, sums (and, with kSq, sums of squares: 8 x (2^14)^2 < 2^31) by
+// pair-wise multiply-adds. The scalar block spilled most of its 72 values.
+template <bool kSq>
+inline void SmallColourBlock(const std::uint16_t* row, int x, BlockStats out[3]) {
+#if defined(__SSE4_1__)
+  const std::uint16_t* v = row + static_cast<std::size_t>(x) * 3;
+  const __m128i a0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(v));       // values 0..7
+  const __m128i a1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(v + 8));   // 8..15
+  const __m128i a2 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(v + 16));  // 16..23
+  // Channel c holds values 3k + c: lanes of a0, a1, a2 in turn (-1: zero).
+  const __m128i ch[3] = {
+      _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(a0, _mm_setr_epi8(0, 1, 6, 7, 12, 13, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1)),
+                                _mm_shuffle_epi8(a1, _mm_setr_epi8(-1, -1, -1, -1, -1, -1, 2, 3, 8, 9, 14, 15, -1, -1, -1, -1))),
+                   _mm_shuffle_epi8(a2, _mm_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 4, 5, 10, 11))),
+      _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(a0, _mm_setr_epi8(2, 3, 8, 9, 14, 15, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1)),
+                                _mm_shuffle_epi8(a1, _mm_setr_epi8(-1, -1, -1, -1, -1, -1, 4, 5, 10, 11, -1, -1, -1, -1, -1, -1))),
+                   _mm_shuffle_epi8(a2, _mm_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 0, 1, 6, 7, 12, 13))),
+      _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(a0, _mm_setr_epi8(4, 5, 10, 11, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1)),
+                                _mm_shuffle_epi8(a1, _mm_setr_epi8(-1, -1, -1, -1, 0, 1, 6, 7, 12, 13, -1, -1, -1, -1, -1, -1))),
+                   _mm_shuffle_epi8(a2, _mm_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 2, 3, 8, 9, 14, 15)))};
+  const __m128i ones = _mm_set1_epi16(1), all = _mm_set1_epi16(-1);
+  // [sum R, sum G, sum B, 0] from the pair sums of each channel.
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i sums = _mm_hadd_epi32(_mm_hadd_epi32(_mm_madd_epi16(ch[0], ones), _mm_madd_epi16(ch[1], ones)),
+                                      _mm_hadd_epi32(_mm_madd_epi16(ch[2], ones), zero));
+  __m128i sq = zero;
+  if constexpr (kSq)
+    sq = _mm_hadd_epi32(_mm_hadd_epi32(_mm_madd_epi16(ch[0], ch[0]), _mm_madd_epi16(ch[1], ch[1])),
+                        _mm_hadd_epi32(_mm_madd_epi16(ch[2], ch[2]), zero));
+  alignas(16) std::int32_t s4[4], q4[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(s4), sums);
+  _mm_store_si128(reinterpret_cast<__m128i*>(q4), sq);
+  for (int c = 0; c < 3; ++c) {
+    out[c].lo = _mm_cvtsi128_si32(_mm_minpos_epu16(ch[c])) & 0xffff;
+    out[c].hi = 0xffff - (_mm_cvtsi128_si32(_mm_minpos_epu16(_mm_xor_si128(ch[c], all))) & 0xffff);
+    out[c].sum = s4[c];
+    out[c].sq = q4[c];
+  }
+#else
+  for (int c = 0; c < 3; ++c) out[c] = ScalarBlock<3>(row, x, c);
+#endif
+}
+
+// kSmall: every work value is below 2^14 (8-bit input), which allows SIMD for grey and colour.
 // kSq: accumulate sums of squares (SegmenterOptions::second_moments); without
 // them the per-pixel loop stores C values a pixel instead of 2C.
 template <int C, bool kSmall, bool kSq>
@@ -353,8 +401,11 @@ int DetectRuns(const std::uint16_t* row, int width, std::int64_t t_run, std::int
       if (steps == kAllSteps) {
         unsigned ok = 1;
         std::int64_t bs[C], bq[C];
+        BlockStats colour[3];
+        if constexpr (C == 3 && kSmall) SmallColourBlock<kSq>(row, x, colour);
         for (int c = 0; c < C; ++c) {
-          const BlockStats b = (C == 1 && kSmall) ? SmallGreyBlock(row, x) : ScalarBlock<C>(row, x, c);
+          const BlockStats b = C == 3 && kSmall ? colour[c]
+                               : C == 1 && kSmall ? SmallGreyBlock(row, x) : ScalarBlock<C>(row, x, c);
           bs[c] = b.sum;
           bq[c] = b.sq;
           // hi - lo <= T, and the mean S/n within [hi - T, lo + T].

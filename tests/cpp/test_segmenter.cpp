@@ -589,10 +589,11 @@ TEST(SegmenterVsReference, FastBlockPathAtItsLimits) {
   // sufficient condition (hi - lo <= T_run, mean within [hi - T, lo + T]),
   // for the SIMD (uint8) and scalar (uint16) block code, grey and colour.
   std::mt19937 rng(4242);
+  const int kWidthMax = 64 + 199, kHeight = 3;  // x / 37 * 3 + y + spread <= 31
   for (int rep = 0; rep < 24; ++rep) {
     SegmenterOptions o;
     o.smoothing = 0;
-    o.colour = rep % 3 == 0;
+    o.colour = rep % 3 != 1;
     o.run_threshold = 1 + static_cast<int>(rng() % 6);
     o.step_threshold = 255;
     o.link_threshold = static_cast<int>(rng() % 4);
@@ -602,9 +603,11 @@ TEST(SegmenterVsReference, FastBlockPathAtItsLimits) {
     const PixelType type = rep % 4 < 2 ? PixelType::kU8 : PixelType::kU16;
     const int scale = type == PixelType::kU8 ? 1 : 257;
     const std::uint32_t seed = static_cast<std::uint32_t>(rng());
-    const int w = 64 + static_cast<int>(rng() % 200), h = 3;
+    const int w = 64 + static_cast<int>(rng() % 200), h = kHeight;
+    static_assert((kWidthMax - 1) / 37 * 3 + kHeight - 1 + 8 + 224 <= 255, "values stay in 8 bits");
     auto img = MakeImage(w, h, 3, type, Layout::kContiguous, [&](int x, int y, int c) {
-      const int base = 100 + (x / 37) * 3 + y;
+      // Mid-range, at the bottom and at the top of the range (up to 255 x scale).
+      const int base = (rep < 8 ? 100 : rep < 16 ? 0 : 224) + (x / 37) * 3 + y;
       return (base + static_cast<int>(test::Hash(seed, x, y, c) % static_cast<unsigned>(spread + 1))) * scale;
     });
     ExpectMatchesReference(img.view, o);
