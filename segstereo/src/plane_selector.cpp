@@ -537,19 +537,17 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
   }
   std::int64_t clock = 0;
   for (int pass = 0; pass < o.passes; ++pass) {
-    if (!o.wavefronts) {  // the reference order
+    // The reference order, and one thread's: one unit at a time in id order
+    // gives the levels' planes (tested), and consecutive ids are neighbours
+    // in the image, so the census reads hit the cache more often than in
+    // level order (selection 127 -> 123 ms at 6 MP).
+    if (!o.wavefronts || !team) {
       for (std::size_t k = 0; k < n; ++k) scan(pass % 2 == 0 ? k : n - 1 - k, clock++, &scratch[0]);
       continue;
     }
     const bool forward = pass % 2 == 0;
     make_levels(forward);
     const std::int64_t levels = static_cast<std::int64_t>(level_begin.size()) - 1;
-    if (!team) {
-      for (std::size_t l = 0; l + 1 < level_begin.size(); ++l, ++clock)
-        for (std::size_t k = level_begin[l]; k < level_begin[l + 1]; ++k)
-          scan(static_cast<std::size_t>(by_level[k]), clock, &scratch[0]);
-      continue;
-    }
     // With threads, a unit is scanned as soon as its neighbours before it in
     // the pass are done (no barrier between levels: most levels hold a few
     // dozen short scans, and in later passes most scans have nothing to

@@ -51,10 +51,10 @@ struct PlaneSelectorOptions {
   // A perturbation is kept only if it lowers the cost by this fraction (the
   // samples are few: without a margin the search fits their noise). [0, 1).
   double refine_margin = 0.0;
-  // Scan order of a sweep. true: wavefronts of mutually non-adjacent units
-  // (with threads >= 2 a unit is scanned as soon as its neighbours before it
-  // are done), the local search reading cached Hamming distances and
-  // skipping moves whose outcome is known. false: one unit at a time in id
+  // Scan order of a sweep. true: with threads >= 2 wavefronts of mutually
+  // non-adjacent units (a unit is scanned as soon as its neighbours before it
+  // are done), with one thread id order; the local search reading cached
+  // Hamming distances and skipping moves whose outcome is known. false: one unit at a time in id
   // order, every cost read from the images and every move evaluated: the
   // plain sweep kept as the test oracle. Both give the same planes (a unit
   // reads only its neighbours' planes, and the wavefronts keep the order of
