@@ -279,6 +279,54 @@ std::uint64_t CensusPixel(const std::uint16_t* const* rows, int width, int x, co
   return v;
 }
 
+CensusSampler::CensusSampler(const CensusPattern& pattern) : pattern_(pattern) {
+  pattern_.Check();
+  rx_ = pattern_.radius_x();
+  ry_ = pattern_.radius_y();
+#if defined(__SSE2__)
+  // Dense: every window pixel but the centre against the centre, row-major
+  // (DenseCensus's order, so bit k is the k-th pixel), one row in 8 lanes.
+  if (2 * rx_ + 1 <= 8 && static_cast<int>(pattern_.pairs.size()) == (2 * rx_ + 1) * (2 * ry_ + 1) - 1) {
+    const CensusPattern d = DenseCensus(2 * rx_ + 1, 2 * ry_ + 1);
+    dense_ = true;
+    for (std::size_t k = 0; k < d.pairs.size(); ++k) {
+      const CensusPair& a = pattern_.pairs[k];
+      const CensusPair& b = d.pairs[k];
+      dense_ = dense_ && a.dx1 == b.dx1 && a.dy1 == b.dy1 && a.dx2 == b.dx2 && a.dy2 == b.dy2;
+    }
+  }
+#endif
+}
+
+std::uint64_t CensusSampler::Pixel(const std::uint16_t* const* rows, int width, int x) const {
+#if defined(__SSE2__)
+  if (dense_ && x - rx_ >= 0 && x - rx_ + 8 <= width) {
+    // Unsigned 16-bit "a < centre" as a signed compare of biased values.
+    const __m128i bias = _mm_set1_epi16(static_cast<short>(0x8000));
+    const __m128i c = _mm_set1_epi16(static_cast<short>(rows[ry_][x] ^ 0x8000));
+    const int n = 2 * rx_ + 1;
+    const unsigned keep = (1u << n) - 1;
+    std::uint64_t v = 0;
+    int bit = 0;
+    for (int r = 0; r <= 2 * ry_; ++r) {
+      const __m128i a = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[r] + x - rx_)), bias);
+      const __m128i lt = _mm_cmplt_epi16(a, c);
+      unsigned m = static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(lt, lt))) & keep;
+      if (r == ry_) {  // the centre is not compared with itself
+        m = (m & ((1u << rx_) - 1)) | ((m >> (rx_ + 1)) << rx_);
+        v |= std::uint64_t{m} << bit;
+        bit += n - 1;
+      } else {
+        v |= std::uint64_t{m} << bit;
+        bit += n;
+      }
+    }
+    return v;
+  }
+#endif
+  return CensusPixel(rows, width, x, pattern_);
+}
+
 std::uint64_t CensusPixelReference(const Image<std::uint16_t>& grey, int x, int y, const CensusPattern& pattern) {
   auto at = [&](int xx, int yy) {
     return grey.at(std::clamp(xx, 0, grey.width() - 1), std::clamp(yy, 0, grey.height() - 1));

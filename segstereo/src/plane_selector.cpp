@@ -186,6 +186,7 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     std::vector<std::size_t> fill(row_begin.begin(), row_begin.end() - 1);
     for (std::size_t k = 0; k < samples.size(); ++k) order[fill[static_cast<std::size_t>(samples[k].y)]++] = k;
   }
+  const CensusSampler sampler(pattern);
   const int bands = std::min(left.height, 8 * workers);
   auto band = [&](int b) { return static_cast<int>(static_cast<std::int64_t>(left.height) * b / bands); };
   run(static_cast<std::size_t>(2 * bands), [&](std::size_t task, int) {
@@ -194,8 +195,10 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       CensusRows(right, pattern, y0, y1, cr.get());
       return;
     }
-    // A row's census in one vectorised pass costs less than a few dozen
-    // single pixels; rows with fewer samples take them one by one.
+    // With a vectorised single-pixel census (dense windows) every sample is
+    // taken on its own (a tenth of the pixels); otherwise a row's census in
+    // one vectorised pass costs less than a few dozen single pixels, and
+    // only rows with fewer samples take them one by one.
     GreyRowRing grey(left, pattern.radius_y());
     std::vector<const std::uint16_t*> rows;
     std::vector<std::uint16_t> scratch;
@@ -204,7 +207,7 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       const std::size_t rb = row_begin[static_cast<std::size_t>(y)], re = row_begin[static_cast<std::size_t>(y) + 1];
       if (rb == re) continue;
       grey.Window(y, &rows);
-      if ((re - rb) * 32 >= static_cast<std::size_t>(w)) {
+      if (!sampler.vectorised() && (re - rb) * 32 >= static_cast<std::size_t>(w)) {
         CensusRow32(rows.data(), w, pattern, row_census.data(), &scratch);
         for (std::size_t k = rb; k < re; ++k) {
           Sample& sm = samples[order[k]];
@@ -214,7 +217,7 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       }
       for (std::size_t k = rb; k < re; ++k) {
         Sample& sm = samples[order[k]];
-        sm.census = static_cast<std::uint32_t>(CensusPixel(rows.data(), left.width, sm.x, pattern));
+        sm.census = static_cast<std::uint32_t>(sampler.Pixel(rows.data(), left.width, sm.x));
       }
     }
   });

@@ -81,6 +81,49 @@ TEST(Census, Row32OnEightAndSixteenBitValuesAndPairsAwayFromTheCentre) {
   }
 }
 
+// The single-pixel sampler equals the definition at every pixel (the vector
+// path inside, the generic one at the borders and for other patterns), on
+// 8-bit and full 16-bit values (above 32767: a signed comparison fails).
+TEST(Census, SamplerEqualsTheDefinitionAtEveryPixel) {
+  CensusPattern odd;
+  odd.name = "odd";
+  for (int k = 0; k < 20; ++k) odd.pairs.push_back({(k % 5) - 2, (k / 5) % 3 - 1, 2 - (k % 4), 1 - (k % 3)});
+  CensusPattern shuffled = NamedCensus("dense5x5");  // dense pixels in another bit order: not the vector path
+  std::swap(shuffled.pairs[0], shuffled.pairs[7]);
+  shuffled.name = "shuffled5x5";
+  std::mt19937 rng(11);
+  int vector_pixels = 0;
+  for (int top : {255, 65535})
+    for (const CensusPattern& pat : {NamedCensus("dense5x5"), DenseCensus(7, 3), DenseCensus(3, 5), DenseCensus(1, 3),
+                                     NamedCensus("dense9x7"), NamedCensus("sparse9x7"), odd, shuffled}) {
+      const CensusSampler sampler(pat);
+      const bool dense8 = pat.radius_x() * 2 + 1 <= 8 && pat.name.rfind("dense", 0) == 0;
+      std::uniform_int_distribution<int> u(0, top);
+      for (int w : {1, 5, 8, 9, 13, 40}) {
+        const int h = 7;
+        Image<std::uint16_t> grey(w, h);
+        for (std::size_t i = 0; i < grey.size(); ++i) grey.data()[i] = static_cast<std::uint16_t>(u(rng));
+        std::vector<const std::uint16_t*> rows;
+        const int ry = pat.radius_y();
+        for (int y = 0; y < h; ++y) {
+          rows.clear();
+          for (int dy = -ry; dy <= ry; ++dy) rows.push_back(grey.row(std::clamp(y + dy, 0, h - 1)));
+          for (int x = 0; x < w; ++x) {
+            ASSERT_EQ(sampler.Pixel(rows.data(), w, x), CensusPixelReference(grey, x, y, pat))
+                << pat.name << " values up to " << top << " w " << w << " at " << x << "," << y;
+            vector_pixels += sampler.vectorised() && x - pat.radius_x() >= 0 && x - pat.radius_x() + 8 <= w;
+          }
+        }
+      }
+#if defined(__SSE2__)
+      EXPECT_EQ(sampler.vectorised(), dense8) << pat.name;
+#endif
+    }
+#if defined(__SSE2__)
+  EXPECT_GT(vector_pixels, 1000);  // the vector path was exercised
+#endif
+}
+
 // GreyRow (vectorised for 8-bit RGB) follows (r + 2g + b + 2) >> 2 at every
 // width and for every input kind.
 TEST(Census, GreyRowFollowsTheRuleAtEveryWidth) {

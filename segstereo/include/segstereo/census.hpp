@@ -75,6 +75,26 @@ void CensusRow32(const std::uint16_t* const* rows, int width, const CensusPatter
 // are y-ry .. y+ry), columns clamped to [0, width).
 std::uint64_t CensusPixel(const std::uint16_t* const* rows, int width, int x, const CensusPattern& pattern);
 
+// One pixel's descriptor at a time, equal to CensusPixel, for callers that
+// need the census at scattered pixels only (the plane selector's samples of
+// the left view: a tenth of the pixels, where a whole row's census cost as
+// much as the right view's). Dense windows at most 8 pixels wide compare a
+// window row with one vector instruction; other patterns, and pixels whose
+// window row would leave the image, take CensusPixel's loop.
+class CensusSampler {
+ public:
+  explicit CensusSampler(const CensusPattern& pattern);
+  // rows[0 .. 2*ry] as for CensusPixel.
+  std::uint64_t Pixel(const std::uint16_t* const* rows, int width, int x) const;
+  bool vectorised() const { return dense_; }  // the vector path applies (away from the borders)
+
+ private:
+  CensusPattern pattern_;
+  int rx_ = 0;
+  int ry_ = 0;
+  bool dense_ = false;
+};
+
 // Oracle: one pixel's descriptor, straight from the definition.
 std::uint64_t CensusPixelReference(const Image<std::uint16_t>& grey, int x, int y, const CensusPattern& pattern);
 
