@@ -178,14 +178,16 @@ namespace {
 
 // The grouping of `segments` (descriptors: their vectors are not read) with
 // adjacent pairs `edges` (earlier, later).
-SegmentGroups GroupFromEdges(const std::vector<Segment>& segments, Edges edges, std::int64_t min_area,
+// Rec: Segment or SegmentDescriptor (the same field names).
+template <class Rec>
+SegmentGroups GroupFromEdges(const std::vector<Rec>& segments, Edges edges, std::int64_t min_area,
                              bool describe) {
   const std::size_t n = segments.size();
   // The group adjacency below needs the edges after GroupRoots consumed them.
   Edges member_edges;
   if (describe) member_edges = edges;
   const auto source = [&segments](std::size_t i, GroupState& g, std::array<double, kMaxChannels>& sum) {
-    const Segment& s = segments[i];
+    const Rec& s = segments[i];
     g.area = s.area;
     for (std::size_t c = 0; c < kMaxChannels; ++c) sum[c] = static_cast<double>(s.sum[c]);
     return static_cast<int>(s.channels);
@@ -205,7 +207,7 @@ SegmentGroups GroupFromEdges(const std::vector<Segment>& segments, Edges edges, 
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t gi = static_cast<std::size_t>(g.group_of[i]);
     Segment& gs = g.groups[gi];
-    const Segment& s = segments[i];
+    const Rec& s = segments[i];
     if (static_cast<std::size_t>(root[i]) == i) {  // the first member
       gs.id = static_cast<std::int32_t>(gi);
       gs.y0 = std::numeric_limits<std::int32_t>::max();
@@ -291,7 +293,7 @@ SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int6
   return GroupFromEdges(segments, std::move(edges), min_area, describe);
 }
 
-SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments,
+SegmentGroups GroupSmallSegments(const std::vector<SegmentDescriptor>& segments,
                                  std::vector<std::pair<std::int32_t, std::int32_t>> adjacency, std::int64_t min_area,
                                  bool describe) {
   if (min_area < 0) throw InvalidArgument("GroupSmallSegments: min_area must be >= 0");

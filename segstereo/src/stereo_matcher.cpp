@@ -167,27 +167,6 @@ void LeftRightCheck(const DisparityImage& rmap, double tolerance, DisparityImage
   }
 }
 
-// A segment's descriptor without its vectors (no heap blocks): what the
-// grouping reads of a member.
-Segment Descriptor(const Segment& s) {
-  Segment d;
-  d.id = s.id;
-  d.y0 = s.y0;
-  d.y1 = s.y1;
-  d.x_min = s.x_min;
-  d.x_max = s.x_max;
-  d.area = s.area;
-  d.channels = s.channels;
-  d.sum = s.sum;
-  d.sum_sq = s.sum_sq;
-  d.sum_x = s.sum_x;
-  d.sum_y = s.sum_y;
-  d.run_count = s.run_count;
-  d.small = s.small;
-  d.sample_stride = s.sample_stride;
-  return d;
-}
-
 // A horizontally mirrored copy of a view (any type, channels kept).
 struct Mirrored {
   std::vector<std::uint8_t> bytes;
@@ -282,11 +261,11 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
           // As each segment closes: its spans into the table, its runs on the
           // sampled rows, its adjacency, and its descriptor without vectors
           // (a Segment with its three heap blocks is never kept).
-          std::vector<Segment> descriptors;
+          std::vector<SegmentDescriptor> descriptors;
           std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
           stream_view(left, so_left, &lrows, &adjacency, [&](const Segment& s) {
             AppendSpans(s, &left_spans);
-            descriptors.push_back(Descriptor(s));
+            descriptors.push_back(DescriptorOf(s));
           });
           const auto a1 = Clock::now();
           FinishSampledRows(left, iscale, false, &lrows);

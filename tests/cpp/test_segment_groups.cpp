@@ -229,12 +229,10 @@ TEST(SegmentGroups, DescriptorsAndAdjacencyGiveTheSameGroups) {
   Segmentation seg = SegmentImage(img.view(), so);
   const SegmentGroups a = GroupSmallSegments(seg.segments, 30);
   std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
-  std::vector<Segment> bare = seg.segments;
-  for (Segment& s : bare) {
+  std::vector<SegmentDescriptor> bare;
+  for (const Segment& s : seg.segments) {
     for (std::int32_t nb : s.earlier_neighbours) adjacency.emplace_back(nb, s.id);
-    s.earlier_neighbours.clear();
-    s.spans.clear();
-    s.edges.clear();
+    bare.push_back(DescriptorOf(s));
   }
   std::reverse(adjacency.begin(), adjacency.end());  // any order
   adjacency.push_back(adjacency.front());            // duplicates allowed

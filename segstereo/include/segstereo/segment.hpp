@@ -79,4 +79,28 @@ struct Segment {
   int width() const { return x_max - x_min + 1; }
 };
 
+// A Segment's fields without its vectors (edge samples, neighbours, spans):
+// what a view segmented as a stream keeps of each segment for the grouping.
+// No heap blocks, about half a Segment's size, and trivially copyable, so
+// a growing vector of them moves by memcpy.
+struct SegmentDescriptor {
+  std::int32_t id = 0;
+  std::int32_t y0 = 0;
+  std::int32_t y1 = 0;
+  std::int32_t x_min = 0;
+  std::int32_t x_max = 0;
+  std::int64_t area = 0;
+  std::int32_t channels = 1;
+  std::array<std::int64_t, kMaxChannels> sum{};
+  std::array<std::int64_t, kMaxChannels> sum_sq{};
+  std::int64_t sum_x = 0;
+  std::int64_t sum_y = 0;
+  std::int32_t run_count = 0;
+  bool small = false;
+};
+inline SegmentDescriptor DescriptorOf(const Segment& s) {
+  return SegmentDescriptor{s.id, s.y0, s.y1, s.x_min, s.x_max, s.area, s.channels, s.sum, s.sum_sq,
+                           s.sum_x, s.sum_y, s.run_count, s.small};
+}
+
 }  // namespace segstereo

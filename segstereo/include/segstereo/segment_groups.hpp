@@ -48,10 +48,10 @@ SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int6
                                  bool describe = true);
 
 // The same for segments whose vectors were not kept (a view segmented as a
-// stream keeps descriptors and collects the adjacency as segments close):
-// `adjacency` holds (earlier, later) id pairs, any order, duplicates allowed;
-// the segments' earlier_neighbours are not read. Identical groups.
-SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments,
+// stream keeps their descriptors and collects the adjacency as segments
+// close): `adjacency` holds (earlier, later) id pairs, any order, duplicates
+// allowed. Identical groups.
+SegmentGroups GroupSmallSegments(const std::vector<SegmentDescriptor>& segments,
                                  std::vector<std::pair<std::int32_t, std::int32_t>> adjacency, std::int64_t min_area,
                                  bool describe = true);
 
