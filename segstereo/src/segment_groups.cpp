@@ -178,10 +178,18 @@ namespace {
 
 // The grouping of `segments` (descriptors: their vectors are not read) with
 // adjacent pairs `edges` (earlier, later).
-// Rec: Segment or SegmentDescriptor (the same field names).
+// The segments as an array of records: Segment or SegmentDescriptor (the
+// same field names).
 template <class Rec>
-SegmentGroups GroupFromEdges(const std::vector<Rec>& segments, Edges edges, std::int64_t min_area,
-                             bool describe) {
+struct Records {
+  const Rec* data;
+  std::size_t count;
+  std::size_t size() const { return count; }
+  const Rec& operator[](std::size_t i) const { return data[i]; }
+};
+
+template <class Rec>
+SegmentGroups GroupFromEdges(Records<Rec> segments, Edges edges, std::int64_t min_area, bool describe) {
   const std::size_t n = segments.size();
   // The group adjacency below needs the edges after GroupRoots consumed them.
   Edges member_edges;
@@ -290,22 +298,25 @@ SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int6
       edges.emplace_back(nb, s.id);
     }
   }
-  return GroupFromEdges(segments, std::move(edges), min_area, describe);
+  return GroupFromEdges(Records<Segment>{segments.data(), segments.size()}, std::move(edges), min_area, describe);
 }
 
-SegmentGroups GroupSmallSegments(const std::vector<SegmentDescriptor>& segments,
+SegmentGroups GroupSmallSegments(const SegmentDescriptor* segments, std::size_t count,
                                  std::vector<std::pair<std::int32_t, std::int32_t>> adjacency, std::int64_t min_area,
                                  bool describe) {
   if (min_area < 0) throw InvalidArgument("GroupSmallSegments: min_area must be >= 0");
-  const std::int32_t n = static_cast<std::int32_t>(segments.size());
-  for (std::size_t i = 0; i < segments.size(); ++i)
+  if (count > 0 && segments == nullptr) throw InvalidArgument("GroupSmallSegments: no segments given for a count > 0");
+  if (count > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+    throw InvalidArgument("GroupSmallSegments: more segments than int32 ids");
+  const std::int32_t n = static_cast<std::int32_t>(count);
+  for (std::size_t i = 0; i < count; ++i)
     if (segments[i].id != static_cast<std::int32_t>(i))
       throw InvalidArgument("GroupSmallSegments: segments must be indexed by id");
   for (const auto& [a, b] : adjacency)
     if (a < 0 || b < 0 || a >= n || b >= n || a >= b)
       throw InvalidArgument("GroupSmallSegments: adjacency (" + std::to_string(a) + ", " + std::to_string(b) +
                             ") must name an earlier and a later segment of 0.." + std::to_string(n - 1));
-  return GroupFromEdges(segments, std::move(adjacency), min_area, describe);
+  return GroupFromEdges(Records<SegmentDescriptor>{segments, count}, std::move(adjacency), min_area, describe);
 }
 
 }  // namespace segstereo

@@ -9,6 +9,7 @@
 #include "segstereo/errors.hpp"
 #include "segstereo/segment_groups.hpp"
 #include "segstereo/span_table.hpp"
+#include "mapped_array.hpp"
 #include "parallel.hpp"
 
 namespace segstereo {
@@ -261,7 +262,9 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
           // As each segment closes: its spans into the table, its runs on the
           // sampled rows, its adjacency, and its descriptor without vectors
           // (a Segment with its three heap blocks is never kept).
-          std::vector<SegmentDescriptor> descriptors;
+          // Mapped pages grown in place (mapped_array.hpp): a doubling
+          // vector's left-behind blocks raised the peak RSS.
+          detail::MappedArray<SegmentDescriptor> descriptors;
           std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
           stream_view(left, so_left, &lrows, &adjacency, [&](const Segment& s) {
             AppendSpans(s, &left_spans);
@@ -269,7 +272,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
           });
           const auto a1 = Clock::now();
           FinishSampledRows(left, iscale, false, &lrows);
-          lg = GroupSmallSegments(descriptors, std::move(adjacency), group_area);
+          lg = GroupSmallSegments(descriptors.data(), descriptors.size(), std::move(adjacency), group_area);
           RelabelRuns(lg.group_of, &lrows);
           AbsorbShortRuns(min_run, &lrows);
           seg_ms[0] = Ms(a0, a1);

@@ -252,6 +252,8 @@ TEST(SegmentGroups, DescriptorsAndAdjacencyGiveTheSameGroups) {
   EXPECT_THROW(GroupSmallSegments(bare, bad, 30), InvalidArgument);
   bad.back() = {0, static_cast<std::int32_t>(bare.size())};  // outside
   EXPECT_THROW(GroupSmallSegments(bare, bad, 30), InvalidArgument);
+  EXPECT_THROW(GroupSmallSegments(nullptr, 3, {}, 30), InvalidArgument);  // no records for a count
+  EXPECT_TRUE(GroupSmallSegments(nullptr, 0, {}, 30).group_of.empty());
 }
 
 TEST(SegmentGroups, BadInputs) {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -51,8 +52,13 @@ SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int6
 // stream keeps their descriptors and collects the adjacency as segments
 // close): `adjacency` holds (earlier, later) id pairs, any order, duplicates
 // allowed. Identical groups.
-SegmentGroups GroupSmallSegments(const std::vector<SegmentDescriptor>& segments,
+SegmentGroups GroupSmallSegments(const SegmentDescriptor* segments, std::size_t count,
                                  std::vector<std::pair<std::int32_t, std::int32_t>> adjacency, std::int64_t min_area,
                                  bool describe = true);
+inline SegmentGroups GroupSmallSegments(const std::vector<SegmentDescriptor>& segments,
+                                        std::vector<std::pair<std::int32_t, std::int32_t>> adjacency,
+                                        std::int64_t min_area, bool describe = true) {
+  return GroupSmallSegments(segments.data(), segments.size(), std::move(adjacency), min_area, describe);
+}
 
 }  // namespace segstereo
