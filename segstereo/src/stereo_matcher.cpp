@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <string>
 #include <thread>
 
@@ -239,6 +240,8 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   std::vector<SampledRow> lrows, rrows;
   std::int64_t right_segments = 0;
   double seg_ms[2] = {0, 0};  // per view
+  // Set once the streamed left view's sampled runs are collected.
+  std::promise<void> left_rows_ready;
   // A view segmented as a stream: its runs on the sampled rows and its
   // adjacency are collected as each segment closes, and per_segment keeps
   // what else the caller needs of it; no Segment is kept.
@@ -266,15 +269,18 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
           // vector's left-behind blocks raised the peak RSS.
           detail::MappedArray<SegmentDescriptor> descriptors;
           std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
-          stream_view(left, so_left, &lrows, &adjacency, [&](const Segment& s) {
-            AppendSpans(s, &left_spans);
-            descriptors.push_back(DescriptorOf(s));
-          });
+          try {
+            stream_view(left, so_left, &lrows, &adjacency, [&](const Segment& s) {
+              AppendSpans(s, &left_spans);
+              descriptors.push_back(DescriptorOf(s));
+            });
+          } catch (...) {
+            left_rows_ready.set_exception(std::current_exception());  // the right side must not wait
+            throw;
+          }
+          left_rows_ready.set_value();  // lrows is the right side's now (below)
           const auto a1 = Clock::now();
-          FinishSampledRows(left, iscale, false, &lrows);
           lg = GroupSmallSegments(descriptors.data(), descriptors.size(), std::move(adjacency), group_area);
-          RelabelRuns(lg.group_of, &lrows);
-          AbsorbShortRuns(min_run, &lrows);
           seg_ms[0] = Ms(a0, a1);
           return;
         }
@@ -301,6 +307,11 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
           RelabelRuns(GroupMembership(summaries, std::move(adjacency), group_area), &rrows);
           AbsorbShortRuns(min_run, &rrows);
           seg_ms[1] = Ms(b0, b1);
+          // The left view's sampled rows are measured here, while the left
+          // side groups its segments (the left side has more to do: with two
+          // threads it ends later).
+          left_rows_ready.get_future().get();
+          FinishSampledRows(left, iscale, false, &lrows);
           return;
         }
         seg_right = SegmentImage(right, so_right);
@@ -313,6 +324,10 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
         }
         seg_ms[1] = Ms(b0, b1);
       });
+  if (stream_left) {  // the left rows measured (right side) and the groups made (left side)
+    RelabelRuns(lg.group_of, &lrows);
+    AbsorbShortRuns(min_run, &lrows);
+  }
   const std::vector<Segment>& ls = seg_left.segments;
   const std::vector<Segment>& rs = seg_right.segments;  // empty when streamed
   const std::size_t nu = lg.groups.size();
