@@ -612,6 +612,9 @@ TEST(SegmenterVsReference, FastBlockPathAtItsLimits) {
     });
     ExpectMatchesReference(img.view, o);
     if (HasFatalFailure()) return;
+    o.second_moments = false;  // 8-bit colour then decides 8 textured pixels at once
+    ExpectMatchesReference(img.view, o);
+    if (HasFatalFailure()) return;
   }
 }
 
