@@ -2,7 +2,7 @@
 // procedural images (0.3 .. 25 MP, generated here) and on real Middlebury
 // images (Q, H, 2x-upscaled H ~ 6 MP, and ~25 MP by upscaling), grey without
 // and with smoothing, colour, and the matcher's options ("matcher": colour,
-// T_run 8, T_step 4, T_link 3, spans, no edge samples; "matcher_k2": 2 edge
+// T_run 8, T_step 4, T_link 3, spans, no edge samples, no sums of squares; "matcher_k2": 2 edge
 // samples). Results and commands: docs/SEGMENTER.md.
 //
 //   build/bench/benchmarks/bench_segmenter --benchmark_repetitions=5
@@ -166,6 +166,7 @@ void BM_Segment(benchmark::State& state, std::string image, Mode mode) {
     opt = segstereo::MatcherSegmenterOptions();
     opt.keep_spans = true;
     opt.edge_samples = mode.edge_samples;
+    opt.second_moments = false;  // the matcher never reads sum_sq
   }
   opt.colour = mode.colour;
   opt.smoothing = mode.smoothing;
