@@ -205,10 +205,36 @@ void FinishSampledRows(const ImageView& image, double intensity_scale, bool merg
   CheckInputImage(image, "image");
   if (!(intensity_scale > 0)) throw InvalidArgument("sampled rows: intensity_scale must be > 0");
   std::vector<std::int32_t> band;  // MeasureRow scratch
+  // Runs arrive in closing order. A row's runs tile it, so each x0 names one
+  // run: placing them by x0 (O(runs)) replaces sorting 40-byte records; a row
+  // that does not tile falls back to the sort, whose checks name the fault.
+  std::vector<std::int32_t> at(static_cast<std::size_t>(image.width) + 1, -1);
+  std::vector<RowRun> placed;
   for (SampledRow& sr : *rows) {
     if (sr.y < 0 || sr.y >= image.height)
       throw InvalidArgument("sampled rows: row " + std::to_string(sr.y) + " is outside the image");
-    std::sort(sr.runs.begin(), sr.runs.end(), [](const RowRun& a, const RowRun& b) { return a.x0 < b.x0; });
+    bool tiles = true;
+    for (std::size_t k = 0; k < sr.runs.size() && tiles; ++k) {
+      const RowRun& r = sr.runs[k];
+      tiles = r.x0 >= 0 && r.x0 < r.x1 && r.x1 <= image.width && at[static_cast<std::size_t>(r.x0)] < 0;
+      if (tiles) at[static_cast<std::size_t>(r.x0)] = static_cast<std::int32_t>(k);
+    }
+    if (tiles) {
+      placed.clear();
+      for (int x = 0; x < image.width && tiles;) {
+        const std::int32_t k = at[static_cast<std::size_t>(x)];
+        tiles = k >= 0;
+        if (tiles) {
+          placed.push_back(sr.runs[static_cast<std::size_t>(k)]);
+          x = sr.runs[static_cast<std::size_t>(k)].x1;
+        }
+      }
+      tiles = tiles && placed.size() == sr.runs.size();  // no run left out (an overlap)
+    }
+    for (const RowRun& r : sr.runs)
+      if (r.x0 >= 0 && r.x0 < image.width) at[static_cast<std::size_t>(r.x0)] = -1;
+    if (tiles) sr.runs.swap(placed);
+    else std::sort(sr.runs.begin(), sr.runs.end(), [](const RowRun& a, const RowRun& b) { return a.x0 < b.x0; });
     int expect = 0;
     for (const RowRun& r : sr.runs) {
       if (r.x0 != expect || r.x1 <= r.x0)

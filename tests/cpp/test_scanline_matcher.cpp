@@ -249,6 +249,53 @@ TEST(ScanlineMatcher, ExtractSampledRowsMeasuresTheImage) {
   EXPECT_THROW(ExtractSampledRows({}, img.view(), 0, 0, 1.0), InvalidArgument);
 }
 
+// Runs arrive in closing order: FinishSampledRows puts a tiling in x order
+// (the same result as from sorted input) and names a row that does not tile.
+TEST(ScanlineMatcher, FinishSampledRowsOrdersRunsAndRefusesRowsThatDoNotTile) {
+  Image<std::uint8_t> img(20, 3, 3);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 20; ++x)
+      for (int c = 0; c < 3; ++c) img.at(x, y, c) = static_cast<std::uint8_t>(10 * x + c + y);
+  auto run = [](int x0, int x1, int seg) {
+    RowRun r;
+    r.x0 = x0;
+    r.x1 = x1;
+    r.left = static_cast<float>(x0) - 0.5f;
+    r.right = static_cast<float>(x1) - 0.5f;
+    r.segment = seg;
+    return r;
+  };
+  const std::vector<RowRun> sorted = {run(0, 3, 0), run(3, 4, 1), run(4, 11, 2), run(11, 19, 3), run(19, 20, 4)};
+  auto finish = [&](std::vector<RowRun> runs) {
+    std::vector<SampledRow> rows = MakeSampledRows(std::vector<std::int32_t>{1});
+    rows[0].runs = std::move(runs);
+    FinishSampledRows(img.view(), 1.0, false, &rows);
+    return rows[0].runs;
+  };
+  const std::vector<RowRun> want = finish(sorted);
+  for (const std::vector<int>& order : {std::vector<int>{4, 2, 0, 3, 1}, std::vector<int>{1, 0, 4, 3, 2}}) {
+    std::vector<RowRun> shuffled;
+    for (int k : order) shuffled.push_back(sorted[static_cast<std::size_t>(k)]);
+    const std::vector<RowRun> got = finish(shuffled);
+    ASSERT_EQ(got.size(), want.size());
+    for (std::size_t k = 0; k < got.size(); ++k) {
+      EXPECT_EQ(got[k].x0, want[k].x0);
+      EXPECT_EQ(got[k].segment, want[k].segment);
+      EXPECT_EQ(got[k].colour, want[k].colour);
+      EXPECT_EQ(got[k].edge_census, want[k].edge_census);
+    }
+  }
+  auto bad = [&](std::vector<RowRun> runs) { EXPECT_THROW(finish(std::move(runs)), InvalidArgument); };
+  bad({run(0, 3, 0), run(4, 20, 1)});                 // gap
+  bad({run(0, 5, 0), run(3, 20, 1)});                 // overlap
+  bad({run(0, 5, 0), run(0, 5, 1), run(5, 20, 2)});   // the same run twice
+  bad({run(5, 20, 1), run(0, 5, 0), run(10, 12, 2)}); // one run inside another
+  bad({run(0, 12, 0)});                               // ends before the width
+  bad({run(0, 12, 0), run(12, 21, 1)});               // beyond the width
+  bad({run(-1, 12, 0), run(12, 20, 1)});              // before 0
+  bad({run(0, 12, 0), run(12, 12, 1), run(12, 20, 2)});  // empty run
+}
+
 TEST(ScanlineMatcher, SampledRowPositionsAreEvenAndTheSameCountAtEveryHeight) {
   for (int h : {1, 2, 7, 239, 240, 241, 479, 496, 992, 1984, 4156}) {
     for (int n : {1, 3, 240}) {
