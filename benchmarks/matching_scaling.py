@@ -12,10 +12,7 @@ import argparse
 import os
 import sys
 
-# numpy's OpenBLAS threads spin for a while after any BLAS call and would
-# compete with the measured code for the two cores: one thread (inherited by
-# the measuring child processes).
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy: benchmarks/README.md, "BLAS threads"
 
 import segstereo as ss
 

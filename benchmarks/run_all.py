@@ -42,10 +42,7 @@ import time
 from pathlib import Path
 from typing import Any, Dict, List, Optional
 
-# numpy's OpenBLAS threads spin for a while after any BLAS call and would
-# compete with the measured code for the two cores: one thread (inherited by
-# the measuring child processes).
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy: benchmarks/README.md, "BLAS threads"
 
 from segstereo import cli, evaluation, methods, profiling
 from segstereo.scenes import list_scenes, load_scene

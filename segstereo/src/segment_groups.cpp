@@ -109,11 +109,12 @@ void GroupPasses(std::vector<GroupState>& gs, std::vector<std::array<double, kMa
   Flatten(parent);
 }
 
-// The grouping passes on what they need of the segments (source(i, state,
-// sum) fills segment i's area and sums and returns its channels); returns
-// each segment's root. `edges` (adjacent pairs) is consumed.
-template <class Source>
-std::vector<std::int32_t> GroupRoots(std::size_t n, const Source& source, Edges& edges, std::int64_t min_area) {
+// The grouping passes over `segments` (indexable records with area, sum and
+// channels: SegmentSummary, Segment or SegmentDescriptor); returns each
+// segment's root. `edges` (adjacent pairs) is consumed.
+template <class Seq>
+std::vector<std::int32_t> GroupRoots(const Seq& segments, Edges& edges, std::int64_t min_area) {
+  const std::size_t n = segments.size();
   // Passes: every group still below min_area links to its host, the
   // neighbouring group closest in mean colour (ties: larger area, then lower
   // id). A group links out at most once per pass and large groups never do,
@@ -125,7 +126,10 @@ std::vector<std::int32_t> GroupRoots(std::size_t n, const Source& source, Edges&
   std::vector<std::array<double, kMaxChannels>> sum(n);
   int channels = 1;
   for (std::size_t i = 0; i < n; ++i) {
-    const int ch = source(i, gs[i], sum[i]);
+    const auto& sg = segments[i];
+    gs[i].area = sg.area;
+    for (std::size_t c = 0; c < kMaxChannels; ++c) sum[i][c] = static_cast<double>(sg.sum[c]);
+    const int ch = static_cast<int>(sg.channels);
     channels = i == 0 ? ch : std::min(channels, ch);
     for (int c = 0; c < kMaxChannels; ++c)
       gs[i].mean[c] = sum[i][static_cast<std::size_t>(c)] / static_cast<double>(std::max<std::int64_t>(1, gs[i].area));
@@ -149,13 +153,7 @@ std::vector<std::int32_t> GroupMembership(const std::vector<SegmentSummary>& seg
     if (a < 0 || b < 0 || a >= n || b >= n)
       throw InvalidArgument("GroupMembership: adjacency (" + std::to_string(a) + ", " + std::to_string(b) +
                             ") names a segment outside 0.." + std::to_string(n - 1));
-  const auto source = [&segments](std::size_t i, GroupState& g, std::array<double, kMaxChannels>& sum) {
-    const SegmentSummary& s = segments[i];
-    g.area = s.area;
-    for (std::size_t c = 0; c < kMaxChannels; ++c) sum[c] = static_cast<double>(s.sum[c]);
-    return static_cast<int>(s.channels);
-  };
-  std::vector<std::int32_t> group = GroupRoots(segments.size(), source, adjacency, min_area);
+  std::vector<std::int32_t> group = GroupRoots(segments, adjacency, min_area);
   // Roots are the smallest members, so a group's id is fixed at its root,
   // before any other member: renumber in place.
   std::int32_t count = 0;
@@ -176,8 +174,6 @@ SegmentSummary Summarise(const Segment& s) {
 
 namespace {
 
-// The grouping of `segments` (descriptors: their vectors are not read) with
-// adjacent pairs `edges` (earlier, later).
 // The segments as an array of records: Segment or SegmentDescriptor (the
 // same field names).
 template <class Rec>
@@ -188,19 +184,15 @@ struct Records {
   const Rec& operator[](std::size_t i) const { return data[i]; }
 };
 
+// The grouping of `segments` (their vectors are not read) with adjacent
+// pairs `edges` (earlier, later).
 template <class Rec>
 SegmentGroups GroupFromEdges(Records<Rec> segments, Edges edges, std::int64_t min_area, bool describe) {
   const std::size_t n = segments.size();
   // The group adjacency below needs the edges after GroupRoots consumed them.
   Edges member_edges;
   if (describe) member_edges = edges;
-  const auto source = [&segments](std::size_t i, GroupState& g, std::array<double, kMaxChannels>& sum) {
-    const Rec& s = segments[i];
-    g.area = s.area;
-    for (std::size_t c = 0; c < kMaxChannels; ++c) sum[c] = static_cast<double>(s.sum[c]);
-    return static_cast<int>(s.channels);
-  };
-  const std::vector<std::int32_t> root = GroupRoots(n, source, edges, min_area);
+  const std::vector<std::int32_t> root = GroupRoots(segments, edges, min_area);
   SegmentGroups g;
   g.group_of.assign(n, -1);
   // Roots are the smallest members: a group's id is fixed at its root.
