@@ -49,8 +49,8 @@ ArrayImage ToMask(const py::handle& obj, const char* what);
 template <class T>
 py::array_t<T> ToNumpy(Image<T>&& image) {
   const py::ssize_t h = image.height(), w = image.width(), c = image.channels();
-  auto* samples = new std::vector<T>(image.Release());
-  py::capsule owner(samples, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  auto* samples = new typename Image<T>::Storage(image.Release());
+  py::capsule owner(samples, [](void* p) { delete static_cast<typename Image<T>::Storage*>(p); });
   if (c == 1)
     return py::array_t<T>({h, w}, {static_cast<py::ssize_t>(sizeof(T)) * w, static_cast<py::ssize_t>(sizeof(T))},
                           samples->data(), owner);

@@ -1,6 +1,7 @@
 # The segstereo library: one stage per file (see DEVELOPERS.md for the map).
 set(SEGSTEREO_SOURCES
   src/image.cpp
+  src/page_allocator.cpp
   # matcher stages (issue 4)
   src/plane_fit.cpp
   src/segment_matcher.cpp

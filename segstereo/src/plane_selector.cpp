@@ -13,6 +13,7 @@
 #endif
 
 #include "segstereo/census.hpp"
+#include "segstereo/page_allocator.hpp"
 #include "segstereo/errors.hpp"
 #include "parallel.hpp"
 
@@ -176,8 +177,9 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
   // The right view's census everywhere (candidates read it at any x - d);
   // the left view's only at the samples. Both in bands of rows, as tasks.
   // Not zero-filled: every word is written below, and the first touch of
-  // the pages then happens in the parallel tasks.
-  const std::unique_ptr<std::uint32_t[]> cr(new std::uint32_t[static_cast<std::size_t>(w) * static_cast<std::size_t>(left.height)]);
+  // the pages then happens in the parallel tasks. Mapped pages (huge where
+  // the system allows): the candidates' random reads miss the TLB less.
+  const PageArray<std::uint32_t> cr(static_cast<std::size_t>(w) * static_cast<std::size_t>(left.height));
   std::vector<std::size_t> row_begin(static_cast<std::size_t>(left.height) + 1, 0);
   std::vector<std::size_t> order(samples.size());
   {  // Samples by row (counting sort).

@@ -63,7 +63,7 @@ TEST(ImageView, CheckSameShape) {
 
 TEST(Image, ReleaseEmpties) {
   Image<float> img(2, 2, 1, 1.5f);
-  std::vector<float> v = img.Release();
+  Image<float>::Storage v = img.Release();
   EXPECT_EQ(v.size(), 4u);
   EXPECT_TRUE(img.empty());
 }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "segstereo/errors.hpp"
+#include "segstereo/page_allocator.hpp"
 
 namespace segstereo {
 
@@ -79,6 +80,8 @@ template <class T>
 class Image {
  public:
   using value_type = T;
+  // Large images are mapped pages (page_allocator.hpp).
+  using Storage = std::vector<T, PageAllocator<T>>;
 
   Image() = default;
   Image(int width, int height, int channels = 1, T fill = T()) { Reset(width, height, channels, fill); }
@@ -116,7 +119,7 @@ class Image {
     return ImageView(data_.data(), width_, height_, channels_, PixelTypeOf<T>(), stride_bytes());
   }
   // Hands the samples over (e.g. to a numpy array) and leaves the image empty.
-  std::vector<T> Release() {
+  Storage Release() {
     width_ = height_ = 0;
     channels_ = 1;
     return std::move(data_);
@@ -132,7 +135,7 @@ class Image {
   int width_ = 0;
   int height_ = 0;
   int channels_ = 1;
-  std::vector<T> data_;
+  Storage data_;
 };
 
 // Deep copy of any view into a contiguous image of the same type (T must match).
