@@ -27,6 +27,7 @@ segstereo_add_test(test_plane_selector cpp/test_plane_selector.cpp)
 segstereo_add_test(test_parallel cpp/test_parallel.cpp)
 segstereo_add_test(test_mapped_array cpp/test_mapped_array.cpp)
 segstereo_add_test(test_page_allocator cpp/test_page_allocator.cpp)
+segstereo_add_test(test_census cpp/test_census.cpp)
 segstereo_add_test(test_stereo_matcher cpp/test_stereo_matcher.cpp)
 
 # Install + find_package(segstereo) from a downstream project.

@@ -1,6 +1,9 @@
 #include "segstereo/census.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
+#include <thread>
 #include <cstdlib>
 
 #if defined(__SSE2__)
@@ -337,6 +340,51 @@ std::uint64_t CensusPixelReference(const Image<std::uint16_t>& grey, int x, int 
     if (at(x + p.dx1, y + p.dy1) < at(x + p.dx2, y + p.dy2)) v |= std::uint64_t{1} << k;
   }
   return v;
+}
+
+CensusImage32::CensusImage32(const ImageView& view, const CensusPattern& pattern, int bands)
+    : view_(view), pattern_(pattern) {
+  pattern_.Check();
+  if (pattern_.pairs.size() > 32)
+    throw InvalidArgument("CensusImage32: the pattern has " + std::to_string(pattern_.pairs.size()) +
+                          " comparisons; at most 32 fit a 32-bit word");
+  CheckInputImage(view, "CensusImage32 view");
+  bands_ = std::clamp(bands, 1, view.height);
+  words_ = PageArray<std::uint32_t>(static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height));
+}
+
+bool CensusImage32::ComputeNext() {
+  const int b = next_.fetch_add(1, std::memory_order_relaxed);
+  if (b >= bands_) return false;
+  const int h = view_.height, w = view_.width;
+  const int y0 = static_cast<int>(static_cast<std::int64_t>(h) * b / bands_);
+  const int y1 = static_cast<int>(static_cast<std::int64_t>(h) * (b + 1) / bands_);
+  // The grey rows stream through a ring (no grey frame).
+  try {
+    GreyRowRing grey(view_, pattern_.radius_y());
+    std::vector<std::uint16_t> scratch;
+    std::vector<const std::uint16_t*> rows;
+    std::uint32_t* out = words_.get();
+    for (int y = y0; y < y1; ++y) {
+      grey.Window(y, &rows);
+      CensusRow32(rows.data(), w, pattern_, out + static_cast<std::size_t>(y) * static_cast<std::size_t>(w), &scratch);
+    }
+  } catch (...) {
+    failed_.store(true);  // nobody may wait for this band
+    throw;
+  }
+  done_.fetch_add(1, std::memory_order_release);
+  return true;
+}
+
+void CensusImage32::Finish() {
+  while (ComputeNext()) {
+  }
+  // Bands taken by other threads: each is a few milliseconds of work.
+  while (!complete()) {
+    if (failed_.load()) throw std::runtime_error("CensusImage32: a band failed in another thread");
+    std::this_thread::yield();
+  }
 }
 
 }  // namespace segstereo

@@ -42,19 +42,6 @@ void PlaneSelectorOptions::Check() const {
 
 namespace {
 
-// Census (32-bit words) of rows [y0, y1) of a view into out (the whole
-// view's buffer), streaming the grey rows (no grey frame).
-void CensusRows(const ImageView& view, const CensusPattern& pattern, int y0, int y1, std::uint32_t* out) {
-  const int w = view.width;
-  GreyRowRing grey(view, pattern.radius_y());
-  std::vector<std::uint16_t> scratch;
-  std::vector<const std::uint16_t*> rows;
-  for (int y = y0; y < y1; ++y) {
-    grey.Window(y, &rows);
-    CensusRow32(rows.data(), w, pattern, out + static_cast<std::size_t>(y) * static_cast<std::size_t>(w), &scratch);
-  }
-}
-
 struct Sample {
   std::int32_t x, y;
   std::uint32_t census;  // the left view's census at (x, y)
@@ -69,7 +56,7 @@ namespace {
 void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::vector<Segment>* segments,
                       const SpanTable* table, const SegmentGroups* groups, const SegmentGraph& graph,
                       const std::vector<bool>& reliable, const PlaneSelectorOptions& o, std::vector<Plane>* planes,
-                      PlaneSelectorStats* stats, int threads) {
+                      PlaneSelectorStats* stats, int threads, CensusImage32* right_census) {
   o.Check();
   CheckInputImage(left, "left");
   CheckInputImage(right, "right");
@@ -89,6 +76,15 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
   const CensusPattern pattern = NamedCensus(o.pattern);
   const int bits = static_cast<int>(pattern.pairs.size());
   const int w = left.width;
+  if (right_census) {
+    const ImageView& cv = right_census->view();
+    if (cv.data != right.data || cv.width != right.width || cv.height != right.height || cv.stride != right.stride ||
+        cv.channels != right.channels || cv.type != right.type)
+      throw InvalidArgument("SelectPlanes: right_census is not the census of the right view");
+    if (!(right_census->pattern().pairs == pattern.pairs))
+      throw InvalidArgument("SelectPlanes: right_census uses pattern '" + right_census->pattern().name +
+                            "', the options '" + o.pattern + "'");
+  }
 
   // One team for every parallel step below (results never depend on it).
   const int workers = std::max(1, threads);
@@ -174,12 +170,14 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     samples.resize(at);
   }
 
-  // The right view's census everywhere (candidates read it at any x - d);
-  // the left view's only at the samples. Both in bands of rows, as tasks.
-  // Not zero-filled: every word is written below, and the first touch of
-  // the pages then happens in the parallel tasks. Mapped pages (huge where
-  // the system allows): the candidates' random reads miss the TLB less.
-  const PageArray<std::uint32_t> cr(static_cast<std::size_t>(w) * static_cast<std::size_t>(left.height));
+  // The right view's census everywhere (candidates read it at any x - d;
+  // the caller's, if it computed bands ahead); the left view's only at the
+  // samples. Both in bands of rows, as tasks.
+  std::unique_ptr<CensusImage32> own_census;
+  if (!right_census) {
+    own_census = std::make_unique<CensusImage32>(right, pattern, 8 * workers);
+    right_census = own_census.get();
+  }
   std::vector<std::size_t> row_begin(static_cast<std::size_t>(left.height) + 1, 0);
   std::vector<std::size_t> order(samples.size());
   {  // Samples by row (counting sort).
@@ -191,12 +189,16 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
   const CensusSampler sampler(pattern);
   const int bands = std::min(left.height, 8 * workers);
   auto band = [&](int b) { return static_cast<int>(static_cast<std::int64_t>(left.height) * b / bands); };
-  run(static_cast<std::size_t>(2 * bands), [&](std::size_t task, int) {
-    const int b = static_cast<int>(task / 2), y0 = band(b), y1 = band(b + 1);
+  // Tasks 2b: a band of the right census (whichever is next; none left when
+  // other threads computed them ahead); tasks 2b + 1: band b of the samples.
+  const int census_tasks = right_census->bands() - right_census->bands_done();
+  run(static_cast<std::size_t>(std::max(bands, census_tasks) * 2), [&](std::size_t task, int) {
+    const int b = static_cast<int>(task / 2), y0 = band(std::min(b, bands)), y1 = band(std::min(b + 1, bands));
     if (task % 2 == 0) {
-      CensusRows(right, pattern, y0, y1, cr.get());
+      right_census->ComputeNext();
       return;
     }
+    if (y0 >= y1) return;
     // With a vectorised single-pixel census (dense windows) every sample is
     // taken on its own (a tenth of the pixels); otherwise a row's census in
     // one vectorised pass costs less than a few dozen single pixels, and
@@ -223,6 +225,8 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       }
     }
   });
+  right_census->Finish();  // bands other threads still compute, if any
+  const std::uint32_t* const census_words = right_census->data();
   const double outside = o.outside_cost * bits;
   // Costs are computed on disparities in fixed point (1/256 px): the floor
   // and the interpolation weight are then a shift and a mask, the sums are
@@ -260,7 +264,7 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     const std::int64_t x0 = s.x - fl;  // right pixel at disparity floor(d)
     const std::int64_t x1 = x0 - 1;    // ... at floor(d) + 1
     if (x1 < 0 || x0 >= w) return -1;
-    const std::uint32_t* row = cr.get() + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
+    const std::uint32_t* row = census_words + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
     return (kOne - f) * __builtin_popcount(s.census ^ row[x0]) + f * __builtin_popcount(s.census ^ row[x1]);
   };
   auto cost = [&](std::size_t i, const Plane& p, std::int64_t* evaluations) {
@@ -310,7 +314,7 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       if (!cached) continue;
       const std::int32_t b = std::clamp(sc->d[k], dmin32, dmax32) >> kFracBits;
       sc->base[k] = b;
-      const std::uint32_t* row = cr.get() + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
+      const std::uint32_t* row = census_words + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
       for (int j = 0; j < kSpan; ++j) {
         const std::int64_t xr = s.x - (static_cast<std::int64_t>(b) - kLocal + j);
         sc->h[k * kSpan + static_cast<std::size_t>(j)] =
@@ -610,13 +614,14 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
                   const SegmentGroups* groups, const SegmentGraph& graph, const std::vector<bool>& reliable,
                   const PlaneSelectorOptions& options, std::vector<Plane>* planes, PlaneSelectorStats* stats,
                   int threads) {
-  SelectPlanesImpl(left, right, &segments, nullptr, groups, graph, reliable, options, planes, stats, threads);
+  SelectPlanesImpl(left, right, &segments, nullptr, groups, graph, reliable, options, planes, stats, threads, nullptr);
 }
 
 void SelectPlanes(const ImageView& left, const ImageView& right, const SpanTable& spans, const SegmentGroups& groups,
                   const SegmentGraph& graph, const std::vector<bool>& reliable, const PlaneSelectorOptions& options,
-                  std::vector<Plane>* planes, PlaneSelectorStats* stats, int threads) {
-  SelectPlanesImpl(left, right, nullptr, &spans, &groups, graph, reliable, options, planes, stats, threads);
+                  std::vector<Plane>* planes, PlaneSelectorStats* stats, int threads, CensusImage32* right_census) {
+  SelectPlanesImpl(left, right, nullptr, &spans, &groups, graph, reliable, options, planes, stats, threads,
+                   right_census);
 }
 
 }  // namespace segstereo

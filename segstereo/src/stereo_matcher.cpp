@@ -1,6 +1,10 @@
 #include "segstereo/stereo_matcher.hpp"
 
+#include "segstereo/census.hpp"
+
 #include <algorithm>
+#include <atomic>
+#include <memory>
 #include <chrono>
 #include <cmath>
 #include <future>
@@ -242,6 +246,22 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   double seg_ms[2] = {0, 0};  // per view
   // Set once the streamed left view's sampled runs are collected.
   std::promise<void> left_rows_ready;
+  // The right view's census for the plane selection. With two threads the
+  // side that ends first (which one varies from call to call) computes bands
+  // of it until the other is done; the selection computes the rest.
+  std::unique_ptr<CensusImage32> right_census;
+  std::atomic<bool> left_done{false}, right_done{false};
+  struct SetOnExit {  // also when a side fails: the other must not wait for it
+    std::atomic<bool>* flag;
+    ~SetOnExit() { flag->store(true, std::memory_order_release); }
+  };
+  auto census_ahead = [&](const std::atomic<bool>& other_done) {
+    if (right_census)
+      while (!other_done.load(std::memory_order_acquire) && right_census->ComputeNext()) {
+      }
+  };
+  if (stream_right && o.threads >= 2 && o.selection.passes > 0)
+    right_census = std::make_unique<CensusImage32>(right, NamedCensus(o.selection.pattern), 16);
   // A view segmented as a stream: its runs on the sampled rows and its
   // adjacency are collected as each segment closes, and per_segment keeps
   // what else the caller needs of it; no Segment is kept.
@@ -260,6 +280,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   detail::RunPair(
       o.threads >= 2,
       [&] {
+        const SetOnExit done{&left_done};
         const auto a0 = Clock::now();
         if (stream_left) {
           // As each segment closes: its spans into the table, its runs on the
@@ -267,21 +288,23 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
           // (a Segment with its three heap blocks is never kept).
           // Mapped pages grown in place (mapped_array.hpp): a doubling
           // vector's left-behind blocks raised the peak RSS.
-          detail::MappedArray<SegmentDescriptor> descriptors;
-          std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
-          try {
-            stream_view(left, so_left, &lrows, &adjacency, [&](const Segment& s) {
-              AppendSpans(s, &left_spans);
-              descriptors.push_back(DescriptorOf(s));
-            });
-          } catch (...) {
-            left_rows_ready.set_exception(std::current_exception());  // the right side must not wait
-            throw;
-          }
-          left_rows_ready.set_value();  // lrows is the right side's now (below)
-          const auto a1 = Clock::now();
-          lg = GroupSmallSegments(descriptors.data(), descriptors.size(), std::move(adjacency), group_area);
-          seg_ms[0] = Ms(a0, a1);
+          {
+            detail::MappedArray<SegmentDescriptor> descriptors;
+            std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
+            try {
+              stream_view(left, so_left, &lrows, &adjacency, [&](const Segment& s) {
+                AppendSpans(s, &left_spans);
+                descriptors.push_back(DescriptorOf(s));
+              });
+            } catch (...) {
+              left_rows_ready.set_exception(std::current_exception());  // the right side must not wait
+              throw;
+            }
+            left_rows_ready.set_value();  // lrows is the right side's now (below)
+            seg_ms[0] = Ms(a0, Clock::now());
+            lg = GroupSmallSegments(descriptors.data(), descriptors.size(), std::move(adjacency), group_area);
+          }  // the descriptors are freed before the census below
+          census_ahead(right_done);
           return;
         }
         seg_left = SegmentImage(left, so_left);
@@ -296,22 +319,27 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
         seg_ms[0] = Ms(a0, a1);
       },
       [&] {
+        const SetOnExit done{&right_done};
         const auto b0 = Clock::now();
         if (stream_right) {
-          std::vector<SegmentSummary> summaries;
-          std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
-          stream_view(right, so_right, &rrows, &adjacency, [&](const Segment& s) { summaries.push_back(Summarise(s)); });
-          right_segments = static_cast<std::int64_t>(summaries.size());
-          const auto b1 = Clock::now();
-          FinishSampledRows(right, iscale, false, &rrows);
-          RelabelRuns(GroupMembership(summaries, std::move(adjacency), group_area), &rrows);
+          const auto b1 = [&] {  // the summaries are freed before the census below
+            std::vector<SegmentSummary> summaries;
+            std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
+            stream_view(right, so_right, &rrows, &adjacency,
+                        [&](const Segment& s) { summaries.push_back(Summarise(s)); });
+            right_segments = static_cast<std::int64_t>(summaries.size());
+            const auto t = Clock::now();
+            FinishSampledRows(right, iscale, false, &rrows);
+            RelabelRuns(GroupMembership(summaries, std::move(adjacency), group_area), &rrows);
+            return t;
+          }();
           AbsorbShortRuns(min_run, &rrows);
           seg_ms[1] = Ms(b0, b1);
           // The left view's sampled rows are measured here, while the left
-          // side groups its segments (the left side has more to do: with two
-          // threads it ends later).
+          // side groups its segments (the left side has more to do).
           left_rows_ready.get_future().get();
           FinishSampledRows(left, iscale, false, &lrows);
+          census_ahead(left_done);
           return;
         }
         seg_right = SegmentImage(right, so_right);
@@ -394,7 +422,9 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     pso.min_disparity = o.min_disparity;
     pso.max_disparity = std::isfinite(o.max_disparity) ? o.max_disparity : 1e30;
     PlaneSelectorStats pss;
-    SelectPlanes(left, right, left_spans, lg, graph, up.reliable, pso, &fill.planes, &pss, o.threads);
+    SelectPlanes(left, right, left_spans, lg, graph, up.reliable, pso, &fill.planes, &pss, o.threads,
+                 right_census.get());
+    right_census.reset();  // before painting allocates the output
     result.stats.selection_evaluations = pss.evaluations;
   }
   if (scanline && o.smoothing.passes > 0) SmoothPlanes(lg.groups, graph, support, o.smoothing, o.plane, &fill.planes);

@@ -6,6 +6,7 @@
 #include "segstereo/plane_selector.hpp"
 #include "segstereo/segment_groups.hpp"
 #include "segstereo/segmenter.hpp"
+#include "segstereo/span_table.hpp"
 #include "segstereo/synth.hpp"
 
 namespace segstereo {
@@ -208,6 +209,51 @@ TEST(PlaneSelector, SpanTableGivesTheSegmentsPlanes) {
   empty.spans.clear();
   for (auto& off : empty.offset) off = 0;
   EXPECT_THROW(SelectPlanes(f.scene.left.view(), f.scene.right.view(), empty, f.groups, graph, reliable, o, &b),
+               InvalidArgument);
+}
+
+// A right census handed in (computed ahead in part, in whole, or not at all)
+// gives the planes of the selector's own; one of another view or pattern
+// throws.
+TEST(PlaneSelector, RightCensusHandedInGivesTheSamePlanes) {
+  Fixture f = Make(9);
+  const std::size_t n = f.groups.groups.size();
+  SegmentGraph graph(f.groups.groups, SegmentGraphOptions{});
+  std::vector<Plane> start = f.truth;
+  std::vector<bool> reliable(n, true);
+  for (std::size_t g = 0; g < n; g += 2) {
+    start[g].c += 3.0;
+    reliable[g] = false;
+  }
+  const SpanTable table = MakeSpanTable(f.seg.segments);
+  PlaneSelectorOptions o;
+  const ImageView lv = f.scene.left.view(), rv = f.scene.right.view();
+  std::vector<Plane> ref = start;
+  PlaneSelectorStats ref_st;
+  SelectPlanes(lv, rv, table, f.groups, graph, reliable, o, &ref, &ref_st, 2);
+  ASSERT_GT(ref_st.changed, 0);
+  for (int ahead : {0, 3, 16}) {
+    for (int threads : {1, 2}) {
+      CensusImage32 census(rv, NamedCensus(o.pattern), 16);
+      for (int k = 0; k < ahead; ++k) census.ComputeNext();
+      std::vector<Plane> got = start;
+      PlaneSelectorStats st;
+      SelectPlanes(lv, rv, table, f.groups, graph, reliable, o, &got, &st, threads, &census);
+      EXPECT_TRUE(census.complete());
+      EXPECT_EQ(st.evaluations, ref_st.evaluations);
+      for (std::size_t g = 0; g < n; ++g) {
+        ASSERT_EQ(got[g].valid, ref[g].valid) << g;
+        ASSERT_EQ(got[g].a, ref[g].a) << "ahead " << ahead << " threads " << threads << " unit " << g;
+        ASSERT_EQ(got[g].b, ref[g].b) << g;
+        ASSERT_EQ(got[g].c, ref[g].c) << g;
+      }
+    }
+  }
+  std::vector<Plane> got = start;
+  CensusImage32 of_left(lv, NamedCensus(o.pattern), 4);
+  EXPECT_THROW(SelectPlanes(lv, rv, table, f.groups, graph, reliable, o, &got, nullptr, 1, &of_left), InvalidArgument);
+  CensusImage32 other_pattern(rv, NamedCensus("sparse9x7"), 4);
+  EXPECT_THROW(SelectPlanes(lv, rv, table, f.groups, graph, reliable, o, &got, nullptr, 1, &other_pattern),
                InvalidArgument);
 }
 

@@ -4,11 +4,13 @@
 // by a genetic algorithm, Ahlberg et al. 2019/2020) are other pair lists.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "segstereo/image.hpp"
+#include "segstereo/page_allocator.hpp"
 
 namespace segstereo {
 
@@ -93,6 +95,48 @@ class CensusSampler {
   int rx_ = 0;
   int ry_ = 0;
   bool dense_ = false;
+};
+
+// The census of a whole view (patterns of at most 32 comparisons, 32-bit
+// words), computed in bands of rows that threads take one at a time. A
+// thread with nothing else to do computes bands ahead of the stage that
+// reads the image (the matcher's right-view thread while the left view is
+// still being grouped; the plane selector computes the rest). The words are
+// CensusRow32's, whichever thread computed which band. The view's pixels
+// must outlive the object.
+class CensusImage32 {
+ public:
+  // bands is clamped to [1, height]. Throws InvalidArgument for a view that
+  // is no input image (CheckInputImage) or a pattern of more than 32
+  // comparisons.
+  CensusImage32(const ImageView& view, const CensusPattern& pattern, int bands);
+  CensusImage32(const CensusImage32&) = delete;
+  CensusImage32& operator=(const CensusImage32&) = delete;
+
+  // Computes the next band no thread has taken; false once all are taken.
+  // Safe to call from several threads at once.
+  bool ComputeNext();
+  // Computes the bands left, then waits for those other threads are still
+  // computing. Afterwards complete() is true. If a band failed (in any
+  // thread: its exception went to that thread's caller), throws
+  // std::runtime_error instead of waiting for it.
+  void Finish();
+  bool complete() const { return done_.load(std::memory_order_acquire) == bands_; }
+  int bands() const { return bands_; }
+  int bands_done() const { return done_.load(std::memory_order_acquire); }
+
+  const ImageView& view() const { return view_; }
+  const CensusPattern& pattern() const { return pattern_; }
+  // Row y at data() + y * view().width; read only once complete().
+  const std::uint32_t* data() const { return words_.get(); }
+
+ private:
+  ImageView view_;
+  CensusPattern pattern_;
+  int bands_ = 1;
+  PageArray<std::uint32_t> words_;  // mapped pages: the plane selector reads them at random
+  std::atomic<int> next_{0}, done_{0};
+  std::atomic<bool> failed_{false};
 };
 
 // Oracle: one pixel's descriptor, straight from the definition.

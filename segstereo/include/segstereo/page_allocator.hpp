@@ -66,6 +66,20 @@ class PageArray {
   }
   PageArray(const PageArray&) = delete;
   PageArray& operator=(const PageArray&) = delete;
+  PageArray(PageArray&& o) noexcept : p_(o.p_), n_(o.n_) {
+    o.p_ = nullptr;
+    o.n_ = 0;
+  }
+  PageArray& operator=(PageArray&& o) noexcept {
+    if (this != &o) {
+      detail::FreeBlock(p_, n_ * sizeof(T));
+      p_ = o.p_;
+      n_ = o.n_;
+      o.p_ = nullptr;
+      o.n_ = 0;
+    }
+    return *this;
+  }
   ~PageArray() { detail::FreeBlock(p_, n_ * sizeof(T)); }
   T* get() const { return p_; }
   std::size_t size() const { return n_; }

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "segstereo/census.hpp"
 #include "segstereo/image.hpp"
 #include "segstereo/plane_fit.hpp"
 #include "segstereo/segment.hpp"
@@ -88,8 +89,13 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
 // The same with the groups' members' spans from a span table (entry i:
 // segment i), the Segments themselves no longer needed. Identical planes.
 // Either form throws InvalidArgument for a span outside the views.
+// right_census: the right view's census, possibly partly computed by other
+// threads (census.hpp; the bands left are computed here, and it is complete
+// afterwards); it must be of `right` (the same view) and of options.pattern,
+// else InvalidArgument. Null: computed here. Identical planes either way.
 void SelectPlanes(const ImageView& left, const ImageView& right, const SpanTable& spans, const SegmentGroups& groups,
                   const SegmentGraph& graph, const std::vector<bool>& reliable, const PlaneSelectorOptions& options,
-                  std::vector<Plane>* planes, PlaneSelectorStats* stats = nullptr, int threads = 1);
+                  std::vector<Plane>* planes, PlaneSelectorStats* stats = nullptr, int threads = 1,
+                  CensusImage32* right_census = nullptr);
 
 }  // namespace segstereo
