@@ -4,9 +4,15 @@ single-thread OpenCV StereoSGBM, side by side in one run, on a real scene at
 Middlebury 2014 Q and H size and H upscaled 2x (cubic, about 6 MP; SGBM with
 the doubled disparity range), and on synthetic scenes of the same sizes.
 Each (input, method) is measured in a fresh process (peak RSS during the call
-minus RSS before it). Prints a Markdown table (docs/MATCHER.md).
+minus RSS before it), `--repeats` calls per process. The three methods run
+in turn, input by input, and the whole is repeated `--rounds` times: this
+host's speed drifts over seconds to minutes, so each round's ratio compares
+processes measured seconds apart. Times: the median over all calls; speed-up:
+the median of the rounds' ratios (their range in brackets); peak: the first
+call of each round's process, median over the rounds. Prints a Markdown
+table (docs/MATCHER.md).
 
-    PYTHONPATH=build/dev/python python3 benchmarks/speed_vs_sgbm.py --repeats 3
+    PYTHONPATH=build/dev/python python3 benchmarks/speed_vs_sgbm.py --rounds 3 --repeats 3
 """
 
 from __future__ import annotations
@@ -56,8 +62,11 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--data", default=os.environ.get("SEGSTEREO_DATA", os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data")))
     p.add_argument("--scene", default="Adirondack")
-    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--repeats", type=int, default=3, help="calls per process")
+    p.add_argument("--rounds", type=int, default=3, help="times every (input, method) process is run, in turn")
     args = p.parse_args(argv)
+    if args.repeats < 1 or args.rounds < 1:
+        p.error("--repeats and --rounds must be >= 1")
     inputs = [
         ("real Q", {"input": "real", "path": os.path.join(args.data, "middlebury2014_Q", args.scene)}),
         ("real H", {"input": "real", "path": os.path.join(args.data, "middlebury2014_H", args.scene)}),
@@ -66,22 +75,33 @@ def main(argv=None) -> int:
         ("synth 1.4 MP", {"input": "synth", "width": 1440, "height": 960}),
         ("synth 6 MP", {"input": "synth", "width": 3000, "height": 2000}),
     ]
+    methods = (("sgbm", 1), ("segstereo", 1), ("segstereo", 2))
+    res = {name: {m: [] for m in methods} for name, _ in inputs}  # per round: the child's result
+    for _ in range(args.rounds):
+        for name, spec in inputs:
+            for method, threads in methods:
+                res[name][(method, threads)].append(measure(dict(spec, method=method, threads=threads, repeats=args.repeats)))
     print("| input | size | ndisp | SGBM 1 thread [s] | segstereo 1 thread [s] | segstereo 2 threads [s] | "
-          "speed-up (1 / 2 threads) | SGBM peak [MB] | segstereo peak 1 / 2 threads [MB] | memory ratio (1 / 2 threads) |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    for name, spec in inputs:
-        res = {}
-        for method, threads in (("sgbm", 1), ("segstereo", 1), ("segstereo", 2)):
-            r = measure(dict(spec, method=method, threads=threads, repeats=args.repeats))
-            res[(method, threads)] = r
-        med = {k: statistics.median(x["seconds"] for x in v["runs"]) for k, v in res.items()}
-        peak = {k: v["runs"][0]["peak_mb"] for k, v in res.items()}
-        r0 = res[("sgbm", 1)]
-        print(f"| {name} | {r0['width']}x{r0['height']} | {r0['ndisp']} | {med[('sgbm', 1)]:.3f} | "
+          "speed-up 1 thread | speed-up 2 threads | SGBM peak [MB] | segstereo peak 1 / 2 threads [MB] | "
+          "memory ratio (1 / 2 threads) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    sg = ("sgbm", 1)
+    for name, _ in inputs:
+        rounds = res[name]
+        med = {m: statistics.median(x["seconds"] for r in rounds[m] for x in r["runs"]) for m in methods}
+        peak = {m: statistics.median(r["runs"][0]["peak_mb"] for r in rounds[m]) for m in methods}
+
+        def speedup(m):
+            ratios = [statistics.median(x["seconds"] for x in a["runs"]) / statistics.median(x["seconds"] for x in b["runs"])
+                      for a, b in zip(rounds[sg], rounds[m])]
+            return f"{statistics.median(ratios):.1f}x ({min(ratios):.1f}-{max(ratios):.1f})"
+
+        r0 = rounds[sg][0]
+        print(f"| {name} | {r0['width']}x{r0['height']} | {r0['ndisp']} | {med[sg]:.3f} | "
               f"{med[('segstereo', 1)]:.3f} | {med[('segstereo', 2)]:.3f} | "
-              f"{med[('sgbm', 1)] / med[('segstereo', 1)]:.1f}x / {med[('sgbm', 1)] / med[('segstereo', 2)]:.1f}x | "
-              f"{peak[('sgbm', 1)]:.0f} | {peak[('segstereo', 1)]:.0f} / {peak[('segstereo', 2)]:.0f} | "
-              f"{peak[('segstereo', 1)] / peak[('sgbm', 1)]:.2f} / {peak[('segstereo', 2)] / peak[('sgbm', 1)]:.2f} |",
+              f"{speedup(('segstereo', 1))} | {speedup(('segstereo', 2))} | "
+              f"{peak[sg]:.0f} | {peak[('segstereo', 1)]:.0f} / {peak[('segstereo', 2)]:.0f} | "
+              f"{peak[('segstereo', 1)] / peak[sg]:.2f} / {peak[('segstereo', 2)] / peak[sg]:.2f} |",
               flush=True)
     return 0
 
