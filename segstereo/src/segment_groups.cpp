@@ -8,6 +8,7 @@
 #include <string>
 
 #include "segstereo/errors.hpp"
+#include "segstereo/page_allocator.hpp"
 
 namespace segstereo {
 
@@ -29,6 +30,11 @@ void Flatten(std::vector<std::int32_t>& parent) {
 }
 
 using Edges = std::vector<std::pair<std::int32_t, std::int32_t>>;
+// The per-segment working arrays (a few MB each at 6 MP): mapped blocks
+// (page_allocator.hpp), returned to the system when the grouping ends
+// instead of staying in the calling thread's malloc arena.
+template <class T>
+using PageVector = std::vector<T, PageAllocator<T>>;
 
 // What an offer reads of either side, in one half cache line (the passes
 // are bound by these random reads).
@@ -44,7 +50,7 @@ struct Offer {
 // The passes of GroupRoots over `channels` colour channels (C: the number, or
 // -1 for any other; a fixed count unrolls the distance).
 template <int C>
-void GroupPasses(std::vector<GroupState>& gs, std::vector<std::array<double, kMaxChannels>>& sum, int channels,
+void GroupPasses(PageVector<GroupState>& gs, PageVector<std::array<double, kMaxChannels>>& sum, int channels,
                  Edges& edges, std::int64_t min_area, std::vector<std::int32_t>& parent) {
   const std::size_t n = gs.size();
   GroupState* const g = gs.data();
@@ -53,7 +59,7 @@ void GroupPasses(std::vector<GroupState>& gs, std::vector<std::array<double, kMa
     for (int c = 0; c < kMaxChannels; ++c)
       g[r].mean[c] = sum[r][static_cast<std::size_t>(c)] / static_cast<double>(std::max<std::int64_t>(1, g[r].area));
   };
-  std::vector<Offer> offers(n);
+  PageVector<Offer> offers(n);
   Offer* const off = offers.data();
   std::vector<std::int32_t> merged;
   for (int pass = 0; pass < 16 && !edges.empty(); ++pass) {
@@ -122,8 +128,8 @@ std::vector<std::int32_t> GroupRoots(const Seq& segments, Edges& edges, std::int
   // the small groups that have a neighbour; a few passes leave only isolated ones.
   std::vector<std::int32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
-  std::vector<GroupState> gs(n);
-  std::vector<std::array<double, kMaxChannels>> sum(n);
+  PageVector<GroupState> gs(n);
+  PageVector<std::array<double, kMaxChannels>> sum(n);
   int channels = 1;
   for (std::size_t i = 0; i < n; ++i) {
     const auto& sg = segments[i];
@@ -142,13 +148,27 @@ std::vector<std::int32_t> GroupRoots(const Seq& segments, Edges& edges, std::int
   return parent;
 }
 
+// The segments as an array of records: Segment, SegmentDescriptor or
+// SegmentSummary (the same field names).
+template <class Rec>
+struct Records {
+  const Rec* data;
+  std::size_t count;
+  std::size_t size() const { return count; }
+  const Rec& operator[](std::size_t i) const { return data[i]; }
+};
+
 }  // namespace
 
-std::vector<std::int32_t> GroupMembership(const std::vector<SegmentSummary>& segments,
+std::vector<std::int32_t> GroupMembership(const SegmentSummary* summaries, std::size_t count,
                                           std::vector<std::pair<std::int32_t, std::int32_t>> adjacency,
                                           std::int64_t min_area) {
   if (min_area < 0) throw InvalidArgument("GroupMembership: min_area must be >= 0");
-  const auto n = static_cast<std::int32_t>(segments.size());
+  if (count > 0 && summaries == nullptr) throw InvalidArgument("GroupMembership: no segments given for a count > 0");
+  if (count > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+    throw InvalidArgument("GroupMembership: more segments than int32 ids");
+  const Records<SegmentSummary> segments{summaries, count};
+  const auto n = static_cast<std::int32_t>(count);
   for (const auto& [a, b] : adjacency)
     if (a < 0 || b < 0 || a >= n || b >= n)
       throw InvalidArgument("GroupMembership: adjacency (" + std::to_string(a) + ", " + std::to_string(b) +
@@ -156,10 +176,10 @@ std::vector<std::int32_t> GroupMembership(const std::vector<SegmentSummary>& seg
   std::vector<std::int32_t> group = GroupRoots(segments, adjacency, min_area);
   // Roots are the smallest members, so a group's id is fixed at its root,
   // before any other member: renumber in place.
-  std::int32_t count = 0;
+  std::int32_t groups = 0;
   for (std::size_t i = 0; i < segments.size(); ++i) {
     const std::size_t r = static_cast<std::size_t>(group[i]);
-    group[i] = r == i ? count++ : group[r];
+    group[i] = r == i ? groups++ : group[r];
   }
   return group;
 }
@@ -173,16 +193,6 @@ SegmentSummary Summarise(const Segment& s) {
 }
 
 namespace {
-
-// The segments as an array of records: Segment or SegmentDescriptor (the
-// same field names).
-template <class Rec>
-struct Records {
-  const Rec* data;
-  std::size_t count;
-  std::size_t size() const { return count; }
-  const Rec& operator[](std::size_t i) const { return data[i]; }
-};
 
 // The grouping of `segments` (their vectors are not read) with adjacent
 // pairs `edges` (earlier, later).

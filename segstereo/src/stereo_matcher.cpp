@@ -323,14 +323,15 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
         const auto b0 = Clock::now();
         if (stream_right) {
           const auto b1 = [&] {  // the summaries are freed before the census below
-            std::vector<SegmentSummary> summaries;
+            // Mapped pages grown in place, as the left view's descriptors.
+            detail::MappedArray<SegmentSummary> summaries;
             std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
             stream_view(right, so_right, &rrows, &adjacency,
                         [&](const Segment& s) { summaries.push_back(Summarise(s)); });
             right_segments = static_cast<std::int64_t>(summaries.size());
             const auto t = Clock::now();
             FinishSampledRows(right, iscale, false, &rrows);
-            RelabelRuns(GroupMembership(summaries, std::move(adjacency), group_area), &rrows);
+            RelabelRuns(GroupMembership(summaries.data(), summaries.size(), std::move(adjacency), group_area), &rrows);
             return t;
           }();
           AbsorbShortRuns(min_run, &rrows);

@@ -256,6 +256,40 @@ TEST(SegmentGroups, DescriptorsAndAdjacencyGiveTheSameGroups) {
   EXPECT_TRUE(GroupSmallSegments(nullptr, 0, {}, 30).group_of.empty());
 }
 
+// The streamed right view's grouping: summaries and adjacency give
+// GroupSmallSegments' group ids.
+TEST(SegmentGroups, MembershipFromSummariesEqualsTheGroups) {
+  Image<std::uint8_t> img(91, 61, 3);
+  std::mt19937 rng(12);
+  std::uniform_int_distribution<int> u(0, 255);
+  for (int y = 0; y < 61; ++y)
+    for (int x = 0; x < 91; ++x)
+      for (int c = 0; c < 3; ++c)
+        img.at(x, y, c) = static_cast<std::uint8_t>(((x / 13 + y / 5) % 5) * 45 + u(rng) % 25);
+  SegmenterOptions so;
+  so.colour = true;
+  Segmentation seg = SegmentImage(img.view(), so);
+  std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
+  std::vector<SegmentSummary> summaries;
+  for (const Segment& s : seg.segments) {
+    for (std::int32_t nb : s.earlier_neighbours) adjacency.emplace_back(nb, s.id);
+    summaries.push_back(Summarise(s));
+  }
+  std::reverse(adjacency.begin(), adjacency.end());  // any order
+  for (std::int64_t min_area : {0, 5, 30, 400}) {
+    const std::vector<std::int32_t> want = GroupSmallSegments(seg.segments, min_area, false).group_of;
+    ASSERT_GT(std::set<std::int32_t>(want.begin(), want.end()).size(), min_area < 400 ? 1u : 0u);
+    EXPECT_EQ(GroupMembership(summaries, adjacency, min_area), want) << min_area;
+    EXPECT_EQ(GroupMembership(summaries.data(), summaries.size(), adjacency, min_area), want) << min_area;
+  }
+  EXPECT_THROW(GroupMembership(summaries, adjacency, -1), InvalidArgument);
+  auto bad = adjacency;
+  bad.push_back({0, static_cast<std::int32_t>(summaries.size())});  // outside
+  EXPECT_THROW(GroupMembership(summaries, bad, 30), InvalidArgument);
+  EXPECT_THROW(GroupMembership(nullptr, 3, {}, 30), InvalidArgument);  // no records for a count
+  EXPECT_TRUE(GroupMembership(nullptr, 0, {}, 30).empty());
+}
+
 TEST(SegmentGroups, BadInputs) {
   std::vector<Segment> segs{Rect(1, 0, 2, 0, 0, {1, 1, 1})};
   EXPECT_THROW(GroupSmallSegments(segs, 4), InvalidArgument);

@@ -38,9 +38,14 @@ SegmentSummary Summarise(const Segment& segment);
 // The groups (group id per segment, ids following the smallest member) of
 // segments given by summaries and their adjacent pairs (any order, duplicates
 // allowed); the same rule as GroupSmallSegments.
-std::vector<std::int32_t> GroupMembership(const std::vector<SegmentSummary>& segments,
+std::vector<std::int32_t> GroupMembership(const SegmentSummary* segments, std::size_t count,
                                           std::vector<std::pair<std::int32_t, std::int32_t>> adjacency,
                                           std::int64_t min_area);
+inline std::vector<std::int32_t> GroupMembership(const std::vector<SegmentSummary>& segments,
+                                                 std::vector<std::pair<std::int32_t, std::int32_t>> adjacency,
+                                                 std::int64_t min_area) {
+  return GroupMembership(segments.data(), segments.size(), std::move(adjacency), min_area);
+}
 
 // min_area: segments with area < min_area join a neighbour; 0 keeps every
 // segment in a group of its own. Group ids follow the smallest member id.
