@@ -1,4 +1,8 @@
 #include <gtest/gtest.h>
+#include <algorithm>
+#include <random>
+#include <limits>
+#include <cstring>
 
 #include <cmath>
 
@@ -118,6 +122,76 @@ TEST(Rasterizer, ThreadsPaintTheOneThreadImage) {
       const float a = one.at(x, y), b = from_table.at(x, y);
       ASSERT_TRUE(a == b || (std::isinf(a) && std::isinf(b))) << x << "," << y;
     }
+}
+
+// The definition: +inf everywhere, then every valid segment's spans in id
+// order (later ones win where they overlap).
+DisparityImage ReferencePaint(const SpanTable& t, const std::vector<Plane>& planes, int w, int h, double lo,
+                              double hi) {
+  DisparityImage out(w, h, 1, std::numeric_limits<float>::infinity());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (!planes[i].valid) continue;
+    for (const Span* s = t.begin(i); s != t.end(i); ++s)
+      for (int x = s->x0; x < s->x1; ++x)
+        out.at(x, s->y) = static_cast<float>(std::clamp(planes[i].a * x + (planes[i].b * s->y + planes[i].c), lo, hi));
+  }
+  return out;
+}
+
+// Random tables with gaps, overlaps, rows without spans, an entry without
+// spans and invalid planes, on wide, tall and small images, spans in row
+// order or not, any thread count: always the definition's image, bit for bit.
+TEST(Rasterizer, EqualsTheDefinitionOnRandomTables) {
+  std::mt19937 rng(21);
+  const int sizes[][2] = {{30, 23}, {3000, 47}, {9000, 13}, {40000, 5}, {7, 300}};
+  for (auto [w, h] : sizes) {
+    for (bool row_order : {true, false}) {
+      std::vector<Segment> segs;
+      std::vector<Plane> planes;
+      std::uniform_int_distribution<int> ux(0, w - 1), uy(0, h - 1), ulen(1, std::max(1, w / 6));
+      for (int i = 0; i < 60; ++i) {
+        std::vector<Span> spans;
+        const int ya = uy(rng), yb = std::min(h - 1, ya + uy(rng) / 2);
+        for (int y = ya; y <= yb; y += 1 + static_cast<int>(rng() % 3)) {
+          const int x0 = ux(rng), x1 = std::min(w, x0 + ulen(rng));
+          spans.push_back({y, x0, x1});
+          if (rng() % 4 == 0) {  // a second span on the row
+            const int x2 = ux(rng);
+            spans.push_back({y, x2, std::min(w, x2 + 1 + static_cast<int>(rng() % 5))});
+          }
+        }
+        if (!row_order && spans.size() > 2) std::reverse(spans.begin(), spans.end());
+        segs.push_back(MakeSegment(i, spans, {1, 1, 1}));
+        Plane p;
+        p.valid = rng() % 6 != 0;
+        p.a = (static_cast<int>(rng() % 21) - 10) * 0.013;
+        p.b = (static_cast<int>(rng() % 21) - 10) * 0.021;
+        p.c = static_cast<double>(rng() % 50) - 5.0;  // some below the clamp
+        planes.push_back(p);
+      }
+      SpanTable table = MakeSpanTable(segs);
+      table.offset.push_back(table.offset.back());  // an entry without spans
+      table.y0.push_back(1);
+      table.y1.push_back(0);
+      planes.push_back(planes[1]);
+      RasterOptions o;
+      o.min_disparity = 0.5;
+      o.max_disparity = 30.25;
+      const DisparityImage want = ReferencePaint(table, planes, w, h, o.min_disparity, o.max_disparity);
+      for (int threads : {1, 2, 3, 8}) {
+        const DisparityImage got = PaintDisparity(table, planes, w, h, o, threads);
+        ASSERT_EQ(got.width(), w);
+        ASSERT_EQ(got.height(), h);
+        for (int y = 0; y < h; ++y)
+          for (int x = 0; x < w; ++x) {
+            const float a = want.at(x, y), b = got.at(x, y);
+            ASSERT_EQ(std::memcmp(&a, &b, sizeof a), 0)
+                << w << "x" << h << (row_order ? " in row order" : " unordered") << " threads " << threads << " at "
+                << x << "," << y << ": " << a << " vs " << b;
+          }
+      }
+    }
+  }
 }
 
 TEST(Rasterizer, ValuesAndErrors) {
