@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "segstereo/errors.hpp"
 #include "segstereo/plane_selector.hpp"
@@ -50,6 +51,33 @@ Fixture Make(unsigned seed) {
     }
   }
   return f;
+}
+
+// The truth with every `every`-th unit's offset moved by `offset` px and
+// marked unreliable: planes for the selector to correct.
+struct Start {
+  std::vector<Plane> planes;
+  std::vector<bool> reliable;
+};
+Start Perturbed(const Fixture& f, std::size_t every, double offset) {
+  Start st{f.truth, std::vector<bool>(f.truth.size(), true)};
+  for (std::size_t g = 0; g < st.planes.size(); g += every) {
+    st.planes[g].c += offset;
+    st.reliable[g] = false;
+  }
+  return st;
+}
+
+// Bit-identical planes.
+void ExpectSamePlanes(const std::vector<Plane>& got, const std::vector<Plane>& want, const std::string& context) {
+  ASSERT_EQ(got.size(), want.size()) << context;
+  for (std::size_t g = 0; g < want.size(); ++g) {
+    ASSERT_EQ(got[g].valid, want[g].valid) << context << " unit " << g;
+    if (!want[g].valid) continue;
+    ASSERT_EQ(got[g].a, want[g].a) << context << " unit " << g;
+    ASSERT_EQ(got[g].b, want[g].b) << context << " unit " << g;
+    ASSERT_EQ(got[g].c, want[g].c) << context << " unit " << g;
+  }
 }
 
 TEST(PlaneSelector, WrongPlanesTakeTheirNeighboursRightOnes) {
@@ -141,12 +169,7 @@ TEST(PlaneSelector, WavefrontsEqualThePlainSweepForAnyThreadCount) {
     Fixture f = Make(seed);
     const std::size_t n = f.groups.groups.size();
     SegmentGraph graph(f.groups.groups, SegmentGraphOptions{});
-    std::vector<Plane> start = f.truth;
-    std::vector<bool> reliable(n, true);
-    for (std::size_t g = 0; g < n; g += 3) {
-      start[g].c += 5.0;
-      reliable[g] = false;
-    }
+    auto [start, reliable] = Perturbed(f, 3, 5.0);
     for (std::size_t g = 1; g < n; g += 7) start[g].valid = false;  // to be filled by neighbours
     PlaneSelectorOptions o;
     o.passes = 3;
@@ -164,13 +187,7 @@ TEST(PlaneSelector, WavefrontsEqualThePlainSweepForAnyThreadCount) {
                    &st, threads);
       EXPECT_LT(st.evaluations, ref_st.evaluations) << threads;  // moves with a known outcome are skipped
       EXPECT_EQ(st.changed, ref_st.changed) << threads;
-      for (std::size_t g = 0; g < n; ++g) {
-        ASSERT_EQ(got[g].valid, ref[g].valid) << g;
-        if (!ref[g].valid) continue;
-        ASSERT_EQ(got[g].a, ref[g].a) << "seed " << seed << " threads " << threads << " unit " << g;
-        ASSERT_EQ(got[g].b, ref[g].b) << g;
-        ASSERT_EQ(got[g].c, ref[g].c) << g;
-      }
+      ExpectSamePlanes(got, ref, "seed " + std::to_string(seed) + " threads " + std::to_string(threads));
     }
   }
 }
@@ -179,14 +196,8 @@ TEST(PlaneSelector, WavefrontsEqualThePlainSweepForAnyThreadCount) {
 // the Segment overload's planes; a table without a group's spans throws.
 TEST(PlaneSelector, SpanTableGivesTheSegmentsPlanes) {
   Fixture f = Make(4);
-  const std::size_t n = f.groups.groups.size();
   SegmentGraph graph(f.groups.groups, SegmentGraphOptions{});
-  std::vector<Plane> start = f.truth;
-  std::vector<bool> reliable(n, true);
-  for (std::size_t g = 0; g < n; g += 2) {
-    start[g].c -= 4.0;
-    reliable[g] = false;
-  }
+  const auto [start, reliable] = Perturbed(f, 2, -4.0);
   PlaneSelectorOptions o;
   std::vector<Plane> a = start, b = start;
   PlaneSelectorStats sa, sb;
@@ -195,12 +206,7 @@ TEST(PlaneSelector, SpanTableGivesTheSegmentsPlanes) {
   SelectPlanes(f.scene.left.view(), f.scene.right.view(), table, f.groups, graph, reliable, o, &b, &sb, 2);
   ASSERT_GT(sa.changed, 0);
   EXPECT_EQ(sa.evaluations, sb.evaluations);
-  for (std::size_t g = 0; g < n; ++g) {
-    ASSERT_EQ(a[g].valid, b[g].valid) << g;
-    ASSERT_EQ(a[g].a, b[g].a) << g;
-    ASSERT_EQ(a[g].b, b[g].b) << g;
-    ASSERT_EQ(a[g].c, b[g].c) << g;
-  }
+  ExpectSamePlanes(b, a, "span table");
   SpanTable outside = table;  // a span below the image
   outside.spans.back().y = f.scene.left.height();
   EXPECT_THROW(SelectPlanes(f.scene.left.view(), f.scene.right.view(), outside, f.groups, graph, reliable, o, &b),
@@ -217,14 +223,8 @@ TEST(PlaneSelector, SpanTableGivesTheSegmentsPlanes) {
 // throws.
 TEST(PlaneSelector, RightCensusHandedInGivesTheSamePlanes) {
   Fixture f = Make(9);
-  const std::size_t n = f.groups.groups.size();
   SegmentGraph graph(f.groups.groups, SegmentGraphOptions{});
-  std::vector<Plane> start = f.truth;
-  std::vector<bool> reliable(n, true);
-  for (std::size_t g = 0; g < n; g += 2) {
-    start[g].c += 3.0;
-    reliable[g] = false;
-  }
+  const auto [start, reliable] = Perturbed(f, 2, 3.0);
   const SpanTable table = MakeSpanTable(f.seg.segments);
   PlaneSelectorOptions o;
   const ImageView lv = f.scene.left.view(), rv = f.scene.right.view();
@@ -241,12 +241,7 @@ TEST(PlaneSelector, RightCensusHandedInGivesTheSamePlanes) {
       SelectPlanes(lv, rv, table, f.groups, graph, reliable, o, &got, &st, threads, &census);
       EXPECT_TRUE(census.complete());
       EXPECT_EQ(st.evaluations, ref_st.evaluations);
-      for (std::size_t g = 0; g < n; ++g) {
-        ASSERT_EQ(got[g].valid, ref[g].valid) << g;
-        ASSERT_EQ(got[g].a, ref[g].a) << "ahead " << ahead << " threads " << threads << " unit " << g;
-        ASSERT_EQ(got[g].b, ref[g].b) << g;
-        ASSERT_EQ(got[g].c, ref[g].c) << g;
-      }
+      ExpectSamePlanes(got, ref, "ahead " + std::to_string(ahead) + " threads " + std::to_string(threads));
     }
   }
   std::vector<Plane> got = start;

@@ -193,17 +193,33 @@ TEST(SegmentGroups, ZeroThresholdKeepsEverySegmentAlone) {
   }
 }
 
-TEST(SegmentGroups, OnARealSegmentation) {
-  Image<std::uint8_t> img(97, 61, 3);
-  std::mt19937 rng(4);
+// The colour segmentation of a w x h image of blocks (bw x bh pixels,
+// `levels` grey levels `step` apart) with uniform noise below `noise`.
+Segmentation BlockSegmentation(int w, int h, int bw, int bh, int levels, int step, int noise, unsigned seed) {
+  Image<std::uint8_t> img(w, h, 3);
+  std::mt19937 rng(seed);
   std::uniform_int_distribution<int> u(0, 255);
-  for (int y = 0; y < 61; ++y)
-    for (int x = 0; x < 97; ++x)
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
       for (int c = 0; c < 3; ++c)
-        img.at(x, y, c) = static_cast<std::uint8_t>(((x / 13 + y / 9) % 3) * 80 + u(rng) % 24);
+        img.at(x, y, c) = static_cast<std::uint8_t>(((x / bw + y / bh) % levels) * step + u(rng) % noise);
   SegmenterOptions so;
   so.colour = true;
-  Segmentation seg = SegmentImage(img.view(), so);
+  return SegmentImage(img.view(), so);
+}
+
+// The (earlier, later) pairs a streamed view collects as segments close, in
+// reverse order (any order is allowed).
+std::vector<std::pair<std::int32_t, std::int32_t>> StreamedAdjacency(const Segmentation& seg) {
+  std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
+  for (const Segment& s : seg.segments)
+    for (std::int32_t nb : s.earlier_neighbours) adjacency.emplace_back(nb, s.id);
+  std::reverse(adjacency.begin(), adjacency.end());
+  return adjacency;
+}
+
+TEST(SegmentGroups, OnARealSegmentation) {
+  Segmentation seg = BlockSegmentation(97, 61, 13, 9, 3, 80, 24, 4);
   SegmentGroups g = GroupSmallSegments(seg.segments, 40);
   CheckGroupsAgainstMembers(seg.segments, g, 40);
   EXPECT_LT(g.groups.size(), seg.segments.size());
@@ -217,25 +233,12 @@ TEST(SegmentGroups, OnARealSegmentation) {
 // (the matcher's streamed views) give the same groups, descriptors and group
 // adjacency.
 TEST(SegmentGroups, DescriptorsAndAdjacencyGiveTheSameGroups) {
-  Image<std::uint8_t> img(83, 57, 3);
-  std::mt19937 rng(8);
-  std::uniform_int_distribution<int> u(0, 255);
-  for (int y = 0; y < 57; ++y)
-    for (int x = 0; x < 83; ++x)
-      for (int c = 0; c < 3; ++c)
-        img.at(x, y, c) = static_cast<std::uint8_t>(((x / 11 + y / 7) % 4) * 60 + u(rng) % 20);
-  SegmenterOptions so;
-  so.colour = true;
-  Segmentation seg = SegmentImage(img.view(), so);
+  Segmentation seg = BlockSegmentation(83, 57, 11, 7, 4, 60, 20, 8);
   const SegmentGroups a = GroupSmallSegments(seg.segments, 30);
-  std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
+  auto adjacency = StreamedAdjacency(seg);
   std::vector<SegmentDescriptor> bare;
-  for (const Segment& s : seg.segments) {
-    for (std::int32_t nb : s.earlier_neighbours) adjacency.emplace_back(nb, s.id);
-    bare.push_back(DescriptorOf(s));
-  }
-  std::reverse(adjacency.begin(), adjacency.end());  // any order
-  adjacency.push_back(adjacency.front());            // duplicates allowed
+  for (const Segment& s : seg.segments) bare.push_back(DescriptorOf(s));
+  adjacency.push_back(adjacency.front());  // duplicates allowed
   const SegmentGroups b = GroupSmallSegments(bare, adjacency, 30);
   ASSERT_EQ(a.group_of, b.group_of);
   ASSERT_EQ(a.members, b.members);
@@ -259,23 +262,10 @@ TEST(SegmentGroups, DescriptorsAndAdjacencyGiveTheSameGroups) {
 // The streamed right view's grouping: summaries and adjacency give
 // GroupSmallSegments' group ids.
 TEST(SegmentGroups, MembershipFromSummariesEqualsTheGroups) {
-  Image<std::uint8_t> img(91, 61, 3);
-  std::mt19937 rng(12);
-  std::uniform_int_distribution<int> u(0, 255);
-  for (int y = 0; y < 61; ++y)
-    for (int x = 0; x < 91; ++x)
-      for (int c = 0; c < 3; ++c)
-        img.at(x, y, c) = static_cast<std::uint8_t>(((x / 13 + y / 5) % 5) * 45 + u(rng) % 25);
-  SegmenterOptions so;
-  so.colour = true;
-  Segmentation seg = SegmentImage(img.view(), so);
-  std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
+  Segmentation seg = BlockSegmentation(91, 61, 13, 5, 5, 45, 25, 12);
+  const auto adjacency = StreamedAdjacency(seg);
   std::vector<SegmentSummary> summaries;
-  for (const Segment& s : seg.segments) {
-    for (std::int32_t nb : s.earlier_neighbours) adjacency.emplace_back(nb, s.id);
-    summaries.push_back(Summarise(s));
-  }
-  std::reverse(adjacency.begin(), adjacency.end());  // any order
+  for (const Segment& s : seg.segments) summaries.push_back(Summarise(s));
   for (std::int64_t min_area : {0, 5, 30, 400}) {
     const std::vector<std::int32_t> want = GroupSmallSegments(seg.segments, min_area, false).group_of;
     ASSERT_GT(std::set<std::int32_t>(want.begin(), want.end()).size(), min_area < 400 ? 1u : 0u);
