@@ -1,10 +1,10 @@
 #include "segstereo/census.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <thread>
-#include <cstdlib>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>

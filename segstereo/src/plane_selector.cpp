@@ -13,7 +13,6 @@
 #endif
 
 #include "segstereo/census.hpp"
-#include "segstereo/page_allocator.hpp"
 #include "segstereo/errors.hpp"
 #include "parallel.hpp"
 

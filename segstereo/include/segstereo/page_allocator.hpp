@@ -1,4 +1,5 @@
-// Allocation of per-pixel buffers (images, the census image).
+// Allocation of large working buffers (images, the plane selector's census
+// image, the grouping's per-segment arrays).
 //
 // Blocks of 2 MiB and more are mapped on their own, aligned to 2 MiB, and
 // marked for transparent huge pages (Linux, MADV_HUGEPAGE; the system's
@@ -9,8 +10,10 @@
 //   those reads miss the TLB far less often;
 // - the block goes back to the system when freed, instead of staying in
 //   malloc's heap (which raised the peak RSS, docs/MATCHER.md).
-// Smaller blocks, and other systems, use operator new. Contents are
-// unspecified until written (std::vector value-initialises as usual).
+// The price: a mapped block is new pages on every allocation, which the
+// kernel zeroes (malloc would hand back pages it already had). Smaller
+// blocks, and other systems, use operator new. Contents are unspecified
+// until written (std::vector value-initialises as usual).
 #pragma once
 
 #include <cstddef>
