@@ -290,13 +290,7 @@ CensusSampler::CensusSampler(const CensusPattern& pattern) : pattern_(pattern) {
   // Dense: every window pixel but the centre against the centre, row-major
   // (DenseCensus's order, so bit k is the k-th pixel), one row in 8 lanes.
   if (2 * rx_ + 1 <= 8 && static_cast<int>(pattern_.pairs.size()) == (2 * rx_ + 1) * (2 * ry_ + 1) - 1) {
-    const CensusPattern d = DenseCensus(2 * rx_ + 1, 2 * ry_ + 1);
-    dense_ = true;
-    for (std::size_t k = 0; k < d.pairs.size(); ++k) {
-      const CensusPair& a = pattern_.pairs[k];
-      const CensusPair& b = d.pairs[k];
-      dense_ = dense_ && a.dx1 == b.dx1 && a.dy1 == b.dy1 && a.dx2 == b.dx2 && a.dy2 == b.dy2;
-    }
+    dense_ = pattern_.pairs == DenseCensus(2 * rx_ + 1, 2 * ry_ + 1).pairs;
   }
 #endif
 }

@@ -1,12 +1,12 @@
 #include "segstereo/plane_selector.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <atomic>
+#include <cmath>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <thread>
-#include <cstring>
 
 #if defined(__SSE4_1__)
 #include <smmintrin.h>

@@ -1,16 +1,15 @@
 #include "segstereo/stereo_matcher.hpp"
 
-#include "segstereo/census.hpp"
-
 #include <algorithm>
 #include <atomic>
-#include <memory>
 #include <chrono>
 #include <cmath>
 #include <future>
+#include <memory>
 #include <string>
 #include <thread>
 
+#include "segstereo/census.hpp"
 #include "segstereo/errors.hpp"
 #include "segstereo/segment_groups.hpp"
 #include "segstereo/span_table.hpp"
