@@ -49,6 +49,41 @@ py::dict StatsDict(const MatcherStats& s) {
   return d;
 }
 
+// The result as the dict segstereo.MatchResult is built from (moves the images out).
+py::dict ResultDict(MatchResult& res) {
+  py::dict out;
+  out["timings"] = TimingsDict(res.timings);
+  out["stats"] = StatsDict(res.stats);
+  out["disparity"] = ToNumpy(std::move(res.disparity));
+  out["confidence"] = res.confidence.empty() ? py::object(py::none()) : py::object(ToNumpy(std::move(res.confidence)));
+  {
+    const std::size_t n = res.planes.size();
+    py::array_t<std::int32_t> group(n), source(n), right(n);
+    py::array_t<bool> reliable(n);
+    py::array_t<double> plane({static_cast<py::ssize_t>(n), py::ssize_t{3}});
+    for (std::size_t i = 0; i < n; ++i) {
+      group.mutable_at(i) = res.group[i];
+      source.mutable_at(i) = res.plane_source[i];
+      reliable.mutable_at(i) = res.reliable[i] != 0;
+      right.mutable_at(i) = i < res.matches.size() ? res.matches[i].right : -1;
+      const Plane& p = res.planes[i];
+      plane.mutable_at(i, 0) = p.valid ? p.a : NAN;
+      plane.mutable_at(i, 1) = p.valid ? p.b : NAN;
+      plane.mutable_at(i, 2) = p.valid ? p.c : NAN;
+    }
+    py::dict seg;
+    seg["group"] = group;
+    seg["reliable"] = reliable;
+    seg["plane_source"] = source;
+    seg["plane"] = plane;
+    seg["right"] = right;
+    out["segments"] = seg;
+  }
+  out["right_labels"] = res.right_labels.empty() ? py::object(py::none()) : py::object(ToNumpy(std::move(res.right_labels)));
+  out["labels"] = res.labels.empty() ? py::object(py::none()) : py::object(ToNumpy(std::move(res.labels)));
+  return out;
+}
+
 }  // namespace
 
 void BindMatch(py::module_& m) {
@@ -205,40 +240,29 @@ void BindMatch(py::module_& m) {
           StereoMatcher matcher(options);
           res = matcher.Compute(l.view, r.view);
         }
-        py::dict out;
-        out["timings"] = TimingsDict(res.timings);
-        out["stats"] = StatsDict(res.stats);
-        out["disparity"] = ToNumpy(std::move(res.disparity));
-        out["confidence"] = res.confidence.empty() ? py::object(py::none()) : py::object(ToNumpy(std::move(res.confidence)));
-        {
-          const std::size_t n = res.planes.size();
-          py::array_t<std::int32_t> group(n), source(n), right(n);
-          py::array_t<bool> reliable(n);
-          py::array_t<double> plane({static_cast<py::ssize_t>(n), py::ssize_t{3}});
-          for (std::size_t i = 0; i < n; ++i) {
-            group.mutable_at(i) = res.group[i];
-            source.mutable_at(i) = res.plane_source[i];
-            reliable.mutable_at(i) = res.reliable[i] != 0;
-            right.mutable_at(i) = i < res.matches.size() ? res.matches[i].right : -1;
-            const Plane& p = res.planes[i];
-            plane.mutable_at(i, 0) = p.valid ? p.a : NAN;
-            plane.mutable_at(i, 1) = p.valid ? p.b : NAN;
-            plane.mutable_at(i, 2) = p.valid ? p.c : NAN;
-          }
-          py::dict seg;
-          seg["group"] = group;
-          seg["reliable"] = reliable;
-          seg["plane_source"] = source;
-          seg["plane"] = plane;
-          seg["right"] = right;
-          out["segments"] = seg;
-        }
-        out["right_labels"] = res.right_labels.empty() ? py::object(py::none()) : py::object(ToNumpy(std::move(res.right_labels)));
-        out["labels"] = res.labels.empty() ? py::object(py::none()) : py::object(ToNumpy(std::move(res.labels)));
-        return out;
+        return ResultDict(res);
       },
       py::arg("left"), py::arg("right"), py::arg("options"),
       "Runs StereoMatcher; returns a dict (disparity, confidence, labels, timings, stats). Use segstereo.match.");
+  py::class_<StereoMatcher>(m, "_Matcher",
+                            "StereoMatcher that keeps its working buffers between calls. Use segstereo.Matcher.")
+      .def(py::init<const MatcherOptions&>(), py::arg("options"))
+      .def_property_readonly("options", &StereoMatcher::options)
+      .def(
+          "compute",
+          [](const StereoMatcher& matcher, const py::handle& left, const py::handle& right) {
+            ArrayImage l = ToInputImage(left, "left");
+            ArrayImage r = ToInputImage(right, "right");
+            MatchResult res;
+            {
+              py::gil_scoped_release release;
+              res = matcher.Compute(l.view, r.view);
+            }
+            return ResultDict(res);
+          },
+          py::arg("left"), py::arg("right"), "As _match, with this matcher's options and kept buffers.")
+      .def_property_readonly("kept_bytes", &StereoMatcher::kept_bytes, "bytes of working buffers kept now")
+      .def("release_buffers", &StereoMatcher::ReleaseBuffers, "returns the kept buffers to the system");
 }
 
 }  // namespace segstereo::py_bind

@@ -21,7 +21,7 @@ from .io import (  # noqa: F401
 from .metrics import EvalResult, downsample_disparity, evaluate  # noqa: F401
 from .scenes import Scene, evaluate_scene, list_scenes, load_scene, resize_scene  # noqa: F401
 from .segmentation import LineSegmenter, Segmentation, segment, segment_overlay, segmenter_options  # noqa: F401
-from .matching import MatchResult, match  # noqa: F401
+from .matching import Matcher, MatchResult, match  # noqa: F401
 from . import baselines, hw, methods, synth, viz  # noqa: F401,E402
 
 __version__ = "0.1.0"

@@ -108,6 +108,46 @@ class MatchResult:
         return np.isfinite(self.disparity)
 
 
+def _result(out: dict) -> MatchResult:
+    return MatchResult(disparity=out["disparity"], confidence=out["confidence"], labels=out["labels"],
+                       right_labels=out["right_labels"], timings=dict(out["timings"]), stats=dict(out["stats"]),
+                       segments=dict(out["segments"]))
+
+
+class Matcher:
+    """A matcher for frame after frame: the options of `match`, fixed once,
+    and the working buffers (the right view's census image and the
+    grouping's arrays, about 34 MB at 6 MP) kept between calls instead of
+    being mapped, zeroed by the kernel and unmapped on every call. Output
+    is identical to `match` with the same options.
+
+        m = segstereo.Matcher(ndisp=290)
+        for left, right in frames:
+            d = m.match(left, right).disparity
+
+    `kept_bytes` says what is kept now; `release_buffers()` returns it.
+    Calls release the GIL; several threads may share one Matcher.
+    """
+
+    def __init__(self, ndisp: float | None = None, min_disparity: float = 0.0, **options: Any):
+        self._m = _core._Matcher(make_options(ndisp=ndisp, min_disparity=min_disparity, **options))
+
+    @property
+    def options(self) -> "_core.MatcherOptions":
+        return self._m.options
+
+    @property
+    def kept_bytes(self) -> int:
+        return self._m.kept_bytes
+
+    def release_buffers(self) -> None:
+        self._m.release_buffers()
+
+    def match(self, left: np.ndarray, right: np.ndarray) -> MatchResult:
+        """As segstereo.match(left, right, ...) with this matcher's options."""
+        return _result(self._m.compute(left, right))
+
+
 def match(left: np.ndarray, right: np.ndarray, ndisp: float | None = None, min_disparity: float = 0.0,
           **options: Any) -> MatchResult:
     """Dense disparity of a rectified pair by segment matching.
@@ -120,9 +160,7 @@ def match(left: np.ndarray, right: np.ndarray, ndisp: float | None = None, min_d
     Releases the GIL while it runs.
     """
     opts = make_options(ndisp=ndisp, min_disparity=min_disparity, **options)
-    out = _core._match(left, right, opts)
-    return MatchResult(disparity=out["disparity"], confidence=out["confidence"], labels=out["labels"], right_labels=out["right_labels"],
-                       timings=dict(out["timings"]), stats=dict(out["stats"]), segments=dict(out["segments"]))
+    return _result(_core._match(left, right, opts))
 
 
 def _registry_defaults() -> dict[str, Any]:

@@ -336,7 +336,7 @@ std::uint64_t CensusPixelReference(const Image<std::uint16_t>& grey, int x, int 
   return v;
 }
 
-CensusImage32::CensusImage32(const ImageView& view, const CensusPattern& pattern, int bands)
+CensusImage32::CensusImage32(const ImageView& view, const CensusPattern& pattern, int bands, BlockPool* pool)
     : view_(view), pattern_(pattern) {
   pattern_.Check();
   if (pattern_.pairs.size() > 32)
@@ -344,7 +344,7 @@ CensusImage32::CensusImage32(const ImageView& view, const CensusPattern& pattern
                           " comparisons; at most 32 fit a 32-bit word");
   CheckInputImage(view, "CensusImage32 view");
   bands_ = std::clamp(bands, 1, view.height);
-  words_ = PageArray<std::uint32_t>(static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height));
+  words_ = PageArray<std::uint32_t>(static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height), pool);
 }
 
 bool CensusImage32::ComputeNext() {

@@ -1,5 +1,6 @@
 #include "segstereo/page_allocator.hpp"
 
+#include <algorithm>
 #include <cstdint>
 
 #if defined(__linux__)
@@ -46,3 +47,79 @@ void FreePages(void* p, std::size_t bytes) {
 }
 
 }  // namespace segstereo::detail
+
+namespace segstereo {
+
+void* BlockPool::Take(std::size_t bytes) {
+  if (bytes < detail::kPageBlockBytes) return ::operator new(bytes);
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    // The smallest kept block that fits, unless it is more than twice the
+    // request (a census-sized block would sit under a small array).
+    auto best = kept_.end();
+    for (auto it = kept_.begin(); it != kept_.end(); ++it)
+      if (it->len >= bytes && it->len / 2 < bytes && (best == kept_.end() || it->len < best->len)) best = it;
+    if (best != kept_.end()) {
+      out_.reserve(out_.size() + 1);  // may throw: before anything changed
+      const Block b = *best;
+      kept_.erase(best);
+      out_.push_back(b);
+      ++reused_;
+      return b.p;
+    }
+  }
+  return detail::AllocatePages(bytes);
+}
+
+void BlockPool::Give(void* p, std::size_t bytes) noexcept {
+  if (!p) return;
+  if (bytes < detail::kPageBlockBytes) {
+    ::operator delete(p);
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  std::size_t len = bytes;
+  for (auto it = out_.begin(); it != out_.end(); ++it)
+    if (it->p == p) {
+      len = it->len;
+      out_.erase(it);
+      break;
+    }
+  try {
+    kept_.push_back(Block{p, len});
+  } catch (...) {  // no memory for the record: unmap instead
+    detail::FreePages(p, len);
+    return;
+  }
+  if (kept_.size() > max_blocks_) {
+    auto smallest = std::min_element(kept_.begin(), kept_.end(),
+                                     [](const Block& a, const Block& b) { return a.len < b.len; });
+    detail::FreePages(smallest->p, smallest->len);
+    kept_.erase(smallest);
+  }
+}
+
+void BlockPool::Clear() noexcept {
+  std::lock_guard<std::mutex> lock(mu_);
+  for (const Block& b : kept_) detail::FreePages(b.p, b.len);
+  kept_.clear();
+}
+
+std::size_t BlockPool::kept_blocks() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return kept_.size();
+}
+
+std::size_t BlockPool::kept_bytes() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::size_t n = 0;
+  for (const Block& b : kept_) n += b.len;
+  return n;
+}
+
+std::size_t BlockPool::reused() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return reused_;
+}
+
+}  // namespace segstereo

@@ -33,8 +33,9 @@ void CheckSizes(std::size_t segments, std::size_t values, const char* what) {
 
 }  // namespace
 
-DisparityImage PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, int width, int height,
-                              const RasterOptions& options, int threads) {
+void PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, int width, int height,
+                    const RasterOptions& options, int threads, DisparityImage* out_image) {
+  if (out_image == nullptr) throw InvalidArgument("PaintDisparity: out is null");
   options.Check();
   table.Check();
   CheckSizes(table.size(), planes.size(), "planes");
@@ -43,7 +44,9 @@ DisparityImage PaintDisparity(const SpanTable& table, const std::vector<Plane>& 
   for (std::size_t i = 0; i < table.size(); ++i)
     if (planes[i].valid)
       for (const Span* s = table.begin(i); s != table.end(i); ++s) CheckSpan(*s, width, height, static_cast<std::int32_t>(i));
-  DisparityImage out(width, height, 1, std::numeric_limits<float>::infinity());
+  // (Reset keeps the image's storage when it is large enough.)
+  DisparityImage& out = *out_image;
+  out.Reset(width, height, 1, std::numeric_limits<float>::infinity());
   const double lo = options.min_disparity, hi = options.max_disparity;
   // Threads paint bands of rows: each walks the segments whose rows meet its
   // band and paints their spans in the band, so any input (even overlapping
@@ -67,6 +70,12 @@ DisparityImage PaintDisparity(const SpanTable& table, const std::vector<Plane>& 
       }
     }
   });
+}
+
+DisparityImage PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, int width, int height,
+                              const RasterOptions& options, int threads) {
+  DisparityImage out;
+  PaintDisparity(table, planes, width, height, options, threads, &out);
   return out;
 }
 

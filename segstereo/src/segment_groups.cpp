@@ -51,7 +51,7 @@ struct Offer {
 // -1 for any other; a fixed count unrolls the distance).
 template <int C>
 void GroupPasses(PageVector<GroupState>& gs, PageVector<std::array<double, kMaxChannels>>& sum, int channels,
-                 Edges& edges, std::int64_t min_area, std::vector<std::int32_t>& parent) {
+                 Edges& edges, std::int64_t min_area, std::vector<std::int32_t>& parent, BlockPool* pool) {
   const std::size_t n = gs.size();
   GroupState* const g = gs.data();
   const int nc = C >= 0 ? C : channels;
@@ -59,7 +59,7 @@ void GroupPasses(PageVector<GroupState>& gs, PageVector<std::array<double, kMaxC
     for (int c = 0; c < kMaxChannels; ++c)
       g[r].mean[c] = sum[r][static_cast<std::size_t>(c)] / static_cast<double>(std::max<std::int64_t>(1, g[r].area));
   };
-  PageVector<Offer> offers(n);
+  PageVector<Offer> offers(n, Offer{}, PageAllocator<Offer>(pool));
   Offer* const off = offers.data();
   std::vector<std::int32_t> merged;
   for (int pass = 0; pass < 16 && !edges.empty(); ++pass) {
@@ -119,7 +119,7 @@ void GroupPasses(PageVector<GroupState>& gs, PageVector<std::array<double, kMaxC
 // channels: SegmentSummary, Segment or SegmentDescriptor); returns each
 // segment's root. `edges` (adjacent pairs) is consumed.
 template <class Seq>
-std::vector<std::int32_t> GroupRoots(const Seq& segments, Edges& edges, std::int64_t min_area) {
+std::vector<std::int32_t> GroupRoots(const Seq& segments, Edges& edges, std::int64_t min_area, BlockPool* pool) {
   const std::size_t n = segments.size();
   // Passes: every group still below min_area links to its host, the
   // neighbouring group closest in mean colour (ties: larger area, then lower
@@ -128,8 +128,9 @@ std::vector<std::int32_t> GroupRoots(const Seq& segments, Edges& edges, std::int
   // the small groups that have a neighbour; a few passes leave only isolated ones.
   std::vector<std::int32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
-  PageVector<GroupState> gs(n);
-  PageVector<std::array<double, kMaxChannels>> sum(n);
+  PageVector<GroupState> gs(n, GroupState{}, PageAllocator<GroupState>(pool));
+  PageVector<std::array<double, kMaxChannels>> sum(n, std::array<double, kMaxChannels>{},
+                                                   PageAllocator<std::array<double, kMaxChannels>>(pool));
   int channels = 1;
   for (std::size_t i = 0; i < n; ++i) {
     const auto& sg = segments[i];
@@ -142,9 +143,9 @@ std::vector<std::int32_t> GroupRoots(const Seq& segments, Edges& edges, std::int
   }
   // Adjacency between current groups (duplicates are harmless: they repeat
   // an offer); after every pass edges are renamed to their groups.
-  if (channels == 3) GroupPasses<3>(gs, sum, channels, edges, min_area, parent);
-  else if (channels == 1) GroupPasses<1>(gs, sum, channels, edges, min_area, parent);
-  else GroupPasses<-1>(gs, sum, std::min(channels, kMaxChannels), edges, min_area, parent);
+  if (channels == 3) GroupPasses<3>(gs, sum, channels, edges, min_area, parent, pool);
+  else if (channels == 1) GroupPasses<1>(gs, sum, channels, edges, min_area, parent, pool);
+  else GroupPasses<-1>(gs, sum, std::min(channels, kMaxChannels), edges, min_area, parent, pool);
   return parent;
 }
 
@@ -162,7 +163,7 @@ struct Records {
 
 std::vector<std::int32_t> GroupMembership(const SegmentSummary* summaries, std::size_t count,
                                           std::vector<std::pair<std::int32_t, std::int32_t>> adjacency,
-                                          std::int64_t min_area) {
+                                          std::int64_t min_area, BlockPool* pool) {
   if (min_area < 0) throw InvalidArgument("GroupMembership: min_area must be >= 0");
   if (count > 0 && summaries == nullptr) throw InvalidArgument("GroupMembership: no segments given for a count > 0");
   if (count > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
@@ -173,7 +174,7 @@ std::vector<std::int32_t> GroupMembership(const SegmentSummary* summaries, std::
     if (a < 0 || b < 0 || a >= n || b >= n)
       throw InvalidArgument("GroupMembership: adjacency (" + std::to_string(a) + ", " + std::to_string(b) +
                             ") names a segment outside 0.." + std::to_string(n - 1));
-  std::vector<std::int32_t> group = GroupRoots(segments, adjacency, min_area);
+  std::vector<std::int32_t> group = GroupRoots(segments, adjacency, min_area, pool);
   // Roots are the smallest members, so a group's id is fixed at its root,
   // before any other member: renumber in place.
   std::int32_t groups = 0;
@@ -197,12 +198,13 @@ namespace {
 // The grouping of `segments` (their vectors are not read) with adjacent
 // pairs `edges` (earlier, later).
 template <class Rec>
-SegmentGroups GroupFromEdges(Records<Rec> segments, Edges edges, std::int64_t min_area, bool describe) {
+SegmentGroups GroupFromEdges(Records<Rec> segments, Edges edges, std::int64_t min_area, bool describe,
+                             BlockPool* pool) {
   const std::size_t n = segments.size();
   // The group adjacency below needs the edges after GroupRoots consumed them.
   Edges member_edges;
   if (describe) member_edges = edges;
-  const std::vector<std::int32_t> root = GroupRoots(segments, edges, min_area);
+  const std::vector<std::int32_t> root = GroupRoots(segments, edges, min_area, pool);
   SegmentGroups g;
   g.group_of.assign(n, -1);
   // Roots are the smallest members: a group's id is fixed at its root.
@@ -300,12 +302,13 @@ SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int6
       edges.emplace_back(nb, s.id);
     }
   }
-  return GroupFromEdges(Records<Segment>{segments.data(), segments.size()}, std::move(edges), min_area, describe);
+  return GroupFromEdges(Records<Segment>{segments.data(), segments.size()}, std::move(edges), min_area, describe,
+                        nullptr);
 }
 
 SegmentGroups GroupSmallSegments(const SegmentDescriptor* segments, std::size_t count,
                                  std::vector<std::pair<std::int32_t, std::int32_t>> adjacency, std::int64_t min_area,
-                                 bool describe) {
+                                 bool describe, BlockPool* pool) {
   if (min_area < 0) throw InvalidArgument("GroupSmallSegments: min_area must be >= 0");
   if (count > 0 && segments == nullptr) throw InvalidArgument("GroupSmallSegments: no segments given for a count > 0");
   if (count > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
@@ -318,7 +321,7 @@ SegmentGroups GroupSmallSegments(const SegmentDescriptor* segments, std::size_t 
     if (a < 0 || b < 0 || a >= n || b >= n || a >= b)
       throw InvalidArgument("GroupSmallSegments: adjacency (" + std::to_string(a) + ", " + std::to_string(b) +
                             ") must name an earlier and a later segment of 0.." + std::to_string(n - 1));
-  return GroupFromEdges(Records<SegmentDescriptor>{segments, count}, std::move(adjacency), min_area, describe);
+  return GroupFromEdges(Records<SegmentDescriptor>{segments, count}, std::move(adjacency), min_area, describe, pool);
 }
 
 }  // namespace segstereo

@@ -196,9 +196,50 @@ Mirrored Mirror(const ImageView& v) {
 
 }  // namespace
 
-StereoMatcher::StereoMatcher(const MatcherOptions& options) : options_(options) { options_.Check(); }
+StereoMatcher::StereoMatcher(const MatcherOptions& options)
+    : options_(options), pool_(std::make_unique<BlockPool>()) {
+  options_.Check();
+}
+
+StereoMatcher::~StereoMatcher() = default;
+
+StereoMatcher& StereoMatcher::operator=(const StereoMatcher& o) {
+  if (this != &o) {
+    options_ = o.options_;
+    pool_ = std::make_unique<BlockPool>();
+  }
+  return *this;
+}
+
+std::size_t StereoMatcher::kept_bytes() const { return pool_ ? pool_->kept_bytes() : 0; }
+
+void StereoMatcher::ReleaseBuffers() {
+  if (pool_) pool_->Clear();
+}
 
 MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right) const {
+  MatchResult result;
+  Run(left, right, result);
+  return result;
+}
+
+void StereoMatcher::Compute(const ImageView& left, const ImageView& right, MatchResult* out) const {
+  if (out == nullptr) throw InvalidArgument("StereoMatcher::Compute: result is null");
+  CheckInputImage(left, "left");  // before *out is touched (Run checks again: cheap)
+  CheckInputImage(right, "right");
+  CheckSameShape(left, right, "left", "right");
+  MatchResult result;
+  result.disparity = std::move(out->disparity);  // painted into when large enough
+  try {
+    Run(left, right, result);
+  } catch (...) {
+    out->disparity = std::move(result.disparity);
+    throw;
+  }
+  *out = std::move(result);
+}
+
+void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResult& result) const {
   const auto t0 = Clock::now();
   CheckInputImage(left, "left");
   CheckInputImage(right, "right");
@@ -206,7 +247,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   const MatcherOptions& o = options_;
   const int width = left.width, height = left.height;
   const bool scanline = o.correspondence == MatcherOptions::Correspondence::kScanline;
-  MatchResult result;
+  BlockPool* const pool = pool_.get();  // working buffers kept between calls
 
   // 1. Segment both views (in parallel).
   SegmenterOptions so = o.segmenter;
@@ -260,7 +301,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
       }
   };
   if (stream_right && o.threads >= 2 && o.selection.passes > 0)
-    right_census = std::make_unique<CensusImage32>(right, NamedCensus(o.selection.pattern), 16);
+    right_census = std::make_unique<CensusImage32>(right, NamedCensus(o.selection.pattern), 16, pool);
   // A view segmented as a stream: its runs on the sampled rows and its
   // adjacency are collected as each segment closes, and per_segment keeps
   // what else the caller needs of it; no Segment is kept.
@@ -301,7 +342,8 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
             }
             left_rows_ready.set_value();  // lrows is the right side's now (below)
             seg_ms[0] = Ms(a0, Clock::now());
-            lg = GroupSmallSegments(descriptors.data(), descriptors.size(), std::move(adjacency), group_area);
+            lg = GroupSmallSegments(descriptors.data(), descriptors.size(), std::move(adjacency), group_area,
+                                    /*describe=*/true, pool);
           }  // the descriptors are freed before the census below
           census_ahead(right_done);
           return;
@@ -330,7 +372,8 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
             right_segments = static_cast<std::int64_t>(summaries.size());
             const auto t = Clock::now();
             FinishSampledRows(right, iscale, false, &rrows);
-            RelabelRuns(GroupMembership(summaries.data(), summaries.size(), std::move(adjacency), group_area), &rrows);
+            RelabelRuns(GroupMembership(summaries.data(), summaries.size(), std::move(adjacency), group_area, pool),
+                        &rrows);
             return t;
           }();
           AbsorbShortRuns(min_run, &rrows);
@@ -422,6 +465,8 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
     pso.min_disparity = o.min_disparity;
     pso.max_disparity = std::isfinite(o.max_disparity) ? o.max_disparity : 1e30;
     PlaneSelectorStats pss;
+    if (!right_census)  // (here rather than in SelectPlanes: its block comes from the pool)
+      right_census = std::make_unique<CensusImage32>(right, NamedCensus(o.selection.pattern), 8 * o.threads, pool);
     SelectPlanes(left, right, left_spans, lg, graph, up.reliable, pso, &fill.planes, &pss, o.threads,
                  right_census.get());
     right_census.reset();  // before painting allocates the output
@@ -437,7 +482,7 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   RasterOptions ro;
   ro.min_disparity = o.min_disparity;
   ro.max_disparity = o.max_disparity;
-  result.disparity = PaintDisparity(left_spans, seg_planes, width, height, ro, o.threads);
+  PaintDisparity(left_spans, seg_planes, width, height, ro, o.threads, &result.disparity);
   if (o.keep_confidence) {
     std::vector<float> conf(nl, 0.0f);
     for (std::size_t i = 0; i < nl; ++i) {
@@ -515,7 +560,6 @@ MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right
   tm.refinement = Ms(t6, t7);
   tm.lr_check = Ms(t7, t8);
   tm.total = Ms(t0, t8);
-  return result;
 }
 
 }  // namespace segstereo

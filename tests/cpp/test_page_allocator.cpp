@@ -1,13 +1,17 @@
-// PageAllocator / PageArray (page_allocator.hpp): the storage of images and
-// of the plane selector's census image.
+// PageAllocator / PageArray / BlockPool (page_allocator.hpp): the storage of
+// images, of the plane selector's census image and of the grouping's arrays,
+// and the blocks a matcher keeps between calls.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdint>
 #include <fstream>
 #include <limits>
 #include <new>
 #include <sstream>
+#include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "segstereo/image.hpp"
@@ -130,6 +134,132 @@ TEST(PageAllocator, LargeBlocksAskForHugePages) {
   EXPECT_NE(flags.find(" hg"), std::string::npos) << flags;
   PageArray<std::uint8_t> small(kMiB);  // below the threshold: malloc's, no advice
   EXPECT_EQ(VmFlagsOf(small.get()).find(" hg"), std::string::npos);
+}
+#endif
+
+TEST(BlockPool, AGivenBackBlockServesTheNextRequestThatFitsIt) {
+  BlockPool pool;
+  void* a = pool.Take(8 * kMiB);
+  static_cast<char*>(a)[0] = 1;
+  EXPECT_EQ(pool.kept_blocks(), 0u);
+  pool.Give(a, 8 * kMiB);
+  EXPECT_EQ(pool.kept_blocks(), 1u);
+  EXPECT_EQ(pool.kept_bytes(), 8 * kMiB);
+  // The same size, and a smaller one above half of it: the kept block.
+  void* b = pool.Take(8 * kMiB);
+  EXPECT_EQ(b, a);
+  EXPECT_EQ(pool.kept_blocks(), 0u);
+  pool.Give(b, 8 * kMiB);
+  void* c = pool.Take(5 * kMiB);
+  EXPECT_EQ(c, a);
+  pool.Give(c, 5 * kMiB);  // given back with the size asked for: the pool keeps the mapped 8 MiB
+  EXPECT_EQ(pool.kept_bytes(), 8 * kMiB);
+  // Half or less of it, or more than it: a block of its own.
+  void* d = pool.Take(4 * kMiB);
+  void* e = pool.Take(9 * kMiB);
+  EXPECT_NE(d, a);
+  EXPECT_NE(e, a);
+  EXPECT_EQ(pool.kept_blocks(), 1u);
+  EXPECT_EQ(pool.reused(), 2u);
+  pool.Give(d, 4 * kMiB);
+  pool.Give(e, 9 * kMiB);
+  EXPECT_EQ(pool.kept_blocks(), 3u);
+  // The smallest that fits is taken.
+  EXPECT_EQ(pool.Take(7 * kMiB), a);
+  EXPECT_EQ(pool.Take(3 * kMiB), d);
+  pool.Give(a, 7 * kMiB);
+  pool.Give(d, 3 * kMiB);
+  pool.Clear();
+  EXPECT_EQ(pool.kept_blocks(), 0u);
+  EXPECT_EQ(pool.kept_bytes(), 0u);
+  pool.Give(nullptr, 8 * kMiB);  // nothing
+  EXPECT_EQ(pool.kept_blocks(), 0u);
+}
+
+TEST(BlockPool, SmallRequestsAreNotKept) {
+  BlockPool pool;
+  void* p = pool.Take(kMiB);
+  static_cast<char*>(p)[kMiB - 1] = 1;
+  pool.Give(p, kMiB);
+  EXPECT_EQ(pool.kept_blocks(), 0u);
+}
+
+TEST(BlockPool, KeepsAtMostItsBlockCountDroppingTheSmallest) {
+  BlockPool pool(2);
+  void* a = pool.Take(2 * kMiB);
+  void* b = pool.Take(3 * kMiB);
+  void* c = pool.Take(4 * kMiB);
+  pool.Give(b, 3 * kMiB);
+  pool.Give(c, 4 * kMiB);
+  pool.Give(a, 2 * kMiB);  // the third: the smallest (this one) is unmapped
+  EXPECT_EQ(pool.kept_blocks(), 2u);
+  EXPECT_EQ(pool.kept_bytes(), 7 * kMiB);
+  BlockPool none(0);
+  none.Give(none.Take(2 * kMiB), 2 * kMiB);
+  EXPECT_EQ(none.kept_blocks(), 0u);
+}
+
+TEST(BlockPool, ContainersAndArraysTakeFromItAndGiveBack) {
+  BlockPool pool;
+  const std::size_t n = 3 * kMiB / sizeof(std::uint32_t);
+  const std::uint32_t* first = nullptr;
+  {
+    std::vector<std::uint32_t, PageAllocator<std::uint32_t>> v(n, 7u, PageAllocator<std::uint32_t>(&pool));
+    first = v.data();
+    EXPECT_EQ(v[n - 1], 7u);
+  }
+  EXPECT_EQ(pool.kept_blocks(), 1u);
+  {
+    PageArray<std::uint32_t> a(n, &pool);
+    EXPECT_EQ(a.get(), first);
+    PageArray<std::uint32_t> moved = std::move(a);  // gives back once, from the new owner
+    EXPECT_EQ(a.get(), nullptr);
+    EXPECT_EQ(pool.kept_blocks(), 0u);
+  }
+  EXPECT_EQ(pool.kept_blocks(), 1u);
+  // Allocators of different pools differ (containers must not mix their blocks).
+  BlockPool other;
+  EXPECT_TRUE(PageAllocator<int>(&pool) == PageAllocator<char>(&pool));
+  EXPECT_FALSE(PageAllocator<int>(&pool) == PageAllocator<int>(&other));
+  EXPECT_FALSE(PageAllocator<int>(&pool) == PageAllocator<int>());
+}
+
+TEST(BlockPool, ThreadsNeverShareABlock) {
+  // Each thread takes a block, writes its mark over it, checks it and gives
+  // it back, many times: a block handed to two threads at once shows up as
+  // a foreign mark.
+  BlockPool pool;
+  std::vector<std::thread> workers;
+  std::vector<int> errors(4, 0);
+  for (int t = 0; t < 4; ++t)
+    workers.emplace_back([&, t] {
+      for (int k = 0; k < 50; ++k) {
+        const std::size_t bytes = (2 + static_cast<std::size_t>((k + t) % 3)) * kMiB;
+        auto* p = static_cast<std::uint8_t*>(pool.Take(bytes));
+        for (std::size_t i = 0; i < bytes; i += 4096) p[i] = static_cast<std::uint8_t>(t + 1);
+        std::this_thread::sleep_for(std::chrono::microseconds(200));  // hold it while the others run
+        for (std::size_t i = 0; i < bytes; i += 4096)
+          if (p[i] != static_cast<std::uint8_t>(t + 1)) ++errors[static_cast<std::size_t>(t)];
+        pool.Give(p, bytes);
+      }
+    });
+  for (auto& w : workers) w.join();
+  for (int e : errors) EXPECT_EQ(e, 0);
+  EXPECT_GT(pool.reused(), 0u);
+  EXPECT_LE(pool.kept_blocks(), 16u);
+}
+
+#if defined(__linux__)
+TEST(BlockPool, KeptBlocksStayResidentUntilCleared) {
+  const std::size_t before = ResidentBytes();
+  BlockPool pool;
+  {
+    PageArray<std::uint8_t> a(64 * kMiB, &pool);
+    for (std::size_t i = 0; i < a.size(); i += 4096) a.get()[i] = 1;
+  }
+  EXPECT_GE(ResidentBytes(), before + 60 * kMiB);  // kept: the next frame's pages are already there
+  pool.Clear();
+  EXPECT_LT(ResidentBytes(), before + 8 * kMiB);
 }
 #endif
 

@@ -225,5 +225,76 @@ TEST(StereoMatcher, BadInputGivesClearErrors) {
   EXPECT_EQ(r.disparity.width(), 1);
 }
 
+void ExpectSameDisparity(const DisparityImage& a, const DisparityImage& b) {
+  ASSERT_EQ(a.width(), b.width());
+  ASSERT_EQ(a.height(), b.height());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const float x = a.data()[i], y = b.data()[i];
+    ASSERT_TRUE((std::isinf(x) && std::isinf(y)) || x == y) << i;
+  }
+}
+
+TEST(StereoMatcher, KeptBuffersDoNotChangeTheOutput) {
+  // Frames of two sizes in turn through one matcher (its census image is
+  // above the pool's 2 MiB threshold at both): each equals a fresh matcher's.
+  SynthScene big = Scene(1024, 640, 31, 0.2, 0.5, 6), small = Scene(800, 700, 32, 0.0, 0.0, 4);
+  for (int threads : {1, 2}) {
+    MatcherOptions o = Options(big);
+    o.max_disparity = std::max(big.ndisp, small.ndisp);
+    o.threads = threads;
+    const StereoMatcher m(o);
+    EXPECT_EQ(m.kept_bytes(), 0u);
+    const MatchResult fresh_big = StereoMatcher(o).Compute(big.left.view(), big.right.view());
+    const MatchResult fresh_small = StereoMatcher(o).Compute(small.left.view(), small.right.view());
+    for (int frame = 0; frame < 4; ++frame) {
+      const SynthScene& s = frame % 2 ? small : big;
+      const MatchResult r = m.Compute(s.left.view(), s.right.view());
+      ExpectSameDisparity(r.disparity, (frame % 2 ? fresh_small : fresh_big).disparity);
+      EXPECT_EQ(r.group, (frame % 2 ? fresh_small : fresh_big).group);
+      EXPECT_GE(m.kept_bytes(), std::size_t{1024} * 640 * 4 / 2) << "the census block is kept";
+    }
+    const_cast<StereoMatcher&>(m).ReleaseBuffers();
+    EXPECT_EQ(m.kept_bytes(), 0u);
+    // A copy starts without buffers and computes the same; a move takes them along.
+    StereoMatcher a(o);
+    a.Compute(big.left.view(), big.right.view());
+    const StereoMatcher copy(a);
+    EXPECT_EQ(copy.kept_bytes(), 0u);
+    EXPECT_GT(a.kept_bytes(), 0u);
+    ExpectSameDisparity(copy.Compute(big.left.view(), big.right.view()).disparity, fresh_big.disparity);
+    const std::size_t kept = a.kept_bytes();
+    StereoMatcher b = std::move(a);
+    EXPECT_EQ(b.kept_bytes(), kept);
+    ExpectSameDisparity(b.Compute(big.left.view(), big.right.view()).disparity, fresh_big.disparity);
+  }
+}
+
+TEST(StereoMatcher, ComputeIntoAResultReusesItsDisparityStorage) {
+  SynthScene s = Scene(640, 480, 33, 0.2, 0.5, 5), other = Scene(320, 240, 34, 0.0, 0.0, 3);
+  MatcherOptions o = Options(s);
+  o.max_disparity = std::max(s.ndisp, other.ndisp);
+  const StereoMatcher m(o);
+  const MatchResult ref = m.Compute(s.left.view(), s.right.view());
+  MatchResult r;
+  m.Compute(s.left.view(), s.right.view(), &r);
+  ExpectSameDisparity(r.disparity, ref.disparity);
+  EXPECT_EQ(r.planes.size(), ref.planes.size());
+  const float* storage = r.disparity.data();
+  m.Compute(s.left.view(), s.right.view(), &r);
+  EXPECT_EQ(r.disparity.data(), storage);  // painted in place
+  ExpectSameDisparity(r.disparity, ref.disparity);
+  // A smaller frame fits the same storage; its result is that frame's alone.
+  m.Compute(other.left.view(), other.right.view(), &r);
+  EXPECT_EQ(r.disparity.data(), storage);
+  ExpectSameDisparity(r.disparity, m.Compute(other.left.view(), other.right.view()).disparity);
+  // Rejected inputs leave the result as it was.
+  const DisparityImage before = r.disparity;
+  Image<std::uint8_t> a(50, 40, 3), b(50, 41, 3);
+  EXPECT_THROW(m.Compute(a.view(), b.view(), &r), InvalidArgument);
+  EXPECT_TRUE(r.disparity == before);
+  EXPECT_EQ(r.disparity.data(), storage);
+  EXPECT_THROW(m.Compute(s.left.view(), s.right.view(), nullptr), InvalidArgument);
+}
+
 }  // namespace
 }  // namespace segstereo

@@ -135,6 +135,66 @@ def test_bad_input_raises_clear_errors(pair):
     assert segstereo.match(one, one).disparity.shape == (1, 1)
 
 
+def test_matcher_keeps_buffers_and_matches_like_match():
+    # 1024x640: the census image (2.6 MB) is above the 2 MiB pool threshold.
+    big = segstereo.synth.scene(1024, 640, seed=5, num_objects=5)
+    small = segstereo.synth.scene(320, 240, seed=6, num_objects=3)
+    nd = max(big.ndisp, small.ndisp)
+    for threads in (1, 2):
+        m = segstereo.Matcher(ndisp=nd, threads=threads)
+        assert m.kept_bytes == 0
+        assert m.options.threads == threads and m.options.max_disparity == nd
+        for s in (big, small, big):  # sizes change between frames
+            ref = segstereo.match(s.left, s.right, ndisp=nd, threads=threads)
+            r = m.match(s.left, s.right)
+            np.testing.assert_array_equal(r.disparity, ref.disparity)
+            np.testing.assert_array_equal(r.segments["group"], ref.segments["group"])
+            assert r.timings.keys() == ref.timings.keys()
+            assert m.kept_bytes >= 1024 * 640 * 4 // 2
+        m.release_buffers()
+        assert m.kept_bytes == 0
+
+
+def test_matcher_rejects_bad_options_and_input(pair):
+    with pytest.raises(TypeError, match="unknown option"):
+        segstereo.Matcher(no_such_option=1)
+    with pytest.raises(ValueError, match="ndisp"):
+        segstereo.Matcher(ndisp=0)
+    m = segstereo.Matcher(ndisp=pair.ndisp)
+    with pytest.raises(ValueError, match="same size"):
+        m.match(pair.left, pair.right[:-1])
+    with pytest.raises(TypeError, match="dtype"):
+        m.match(pair.left.astype(np.float32), pair.right.astype(np.float32))
+    # The matcher is still usable after a rejected call.
+    np.testing.assert_array_equal(m.match(pair.left, pair.right).disparity,
+                                  segstereo.match(pair.left, pair.right, ndisp=pair.ndisp).disparity)
+
+
+def test_matcher_can_be_shared_by_threads():
+    pair = segstereo.synth.scene(1024, 640, seed=7, num_objects=4)  # pooled buffers (above 2 MiB)
+    m = segstereo.Matcher(ndisp=pair.ndisp, threads=1)
+    ref = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, threads=1).disparity
+    out: list[np.ndarray] = []
+    errors: list[BaseException] = []
+
+    def work():
+        try:
+            for _ in range(3):
+                out.append(m.match(pair.left, pair.right).disparity)
+        except BaseException as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    ts = [threading.Thread(target=work) for _ in range(3)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    assert not errors
+    assert len(out) == 9
+    for d in out:
+        np.testing.assert_array_equal(d, ref)
+
+
 def test_options_reach_the_matcher(pair):
     opts = matching.make_options(ndisp=40, min_disparity=2, sampled_rows=17, select_passes=0, colour=False)
     assert opts.min_disparity == 2 and opts.max_disparity == 42

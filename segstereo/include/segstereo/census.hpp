@@ -108,8 +108,9 @@ class CensusImage32 {
  public:
   // bands is clamped to [1, height]. Throws InvalidArgument for a view that
   // is no input image (CheckInputImage) or a pattern of more than 32
-  // comparisons.
-  CensusImage32(const ImageView& view, const CensusPattern& pattern, int bands);
+  // comparisons. pool: where the words' block comes from and goes back to
+  // (page_allocator.hpp; null: a fresh mapping); it must outlive the object.
+  CensusImage32(const ImageView& view, const CensusPattern& pattern, int bands, BlockPool* pool = nullptr);
   CensusImage32(const CensusImage32&) = delete;
   CensusImage32& operator=(const CensusImage32&) = delete;
 

@@ -11,13 +11,17 @@
 // - the block goes back to the system when freed, instead of staying in
 //   malloc's heap (which raised the peak RSS, docs/MATCHER.md).
 // The price: a mapped block is new pages on every allocation, which the
-// kernel zeroes (malloc would hand back pages it already had). Smaller
-// blocks, and other systems, use operator new. Contents are unspecified
-// until written (std::vector value-initialises as usual).
+// kernel zeroes (malloc would hand back pages it already had; 6 % of a 6 MP
+// match). A BlockPool (below) keeps freed blocks for the next frame instead.
+// Smaller blocks, and other systems, use operator new. Contents are
+// unspecified until written (std::vector value-initialises as usual).
 #pragma once
 
 #include <cstddef>
+#include <mutex>
 #include <new>
+#include <type_traits>
+#include <vector>
 
 namespace segstereo {
 namespace detail {
@@ -38,58 +42,114 @@ inline void FreeBlock(void* p, std::size_t bytes) {
 
 }  // namespace detail
 
-// A stateless std allocator with the policy above (Image<T>'s storage).
+// Mapped blocks kept between frames: a block given back stays mapped (its
+// pages resident, already zeroed and faulted in) and serves a later request
+// of at most its size and more than half of it, so a matcher called frame
+// after frame stops paying the kernel for fresh pages (docs/MATCHER.md).
+// Owned by whoever calls repeatedly (StereoMatcher keeps one); it holds at
+// most `max_blocks` blocks (beyond that the smallest is unmapped). Requests
+// below kPageBlockBytes go to operator new as usual. Thread-safe. Blocks
+// still out when the pool is destroyed must not be given back to it.
+class BlockPool {
+ public:
+  explicit BlockPool(std::size_t max_blocks = 16) : max_blocks_(max_blocks) {}
+  BlockPool(const BlockPool&) = delete;
+  BlockPool& operator=(const BlockPool&) = delete;
+  ~BlockPool() { Clear(); }
+
+  // At least `bytes` bytes (policy above); throws std::bad_alloc.
+  void* Take(std::size_t bytes);
+  // p must come from Take(bytes) of this pool (or be null).
+  void Give(void* p, std::size_t bytes) noexcept;
+  // Unmaps the kept blocks (blocks out stay valid).
+  void Clear() noexcept;
+  std::size_t kept_blocks() const;
+  std::size_t kept_bytes() const;  // mapped bytes of the kept blocks
+  std::size_t reused() const;      // Takes served by a kept block, since construction
+
+ private:
+  struct Block {
+    void* p;
+    std::size_t len;  // mapped length (>= the bytes asked for)
+  };
+  mutable std::mutex mu_;
+  std::size_t max_blocks_;
+  std::vector<Block> kept_;  // given back, free
+  std::vector<Block> out_;   // taken from a kept block: Give needs its mapped length
+  std::size_t reused_ = 0;
+};
+
+// A std allocator with the policy above (Image<T>'s storage). With a pool,
+// large blocks come from and go back to it; the pool must outlive every
+// container that uses it (working buffers of one call, not results).
 template <class T>
 struct PageAllocator {
   using value_type = T;
+  using propagate_on_container_move_assignment = std::true_type;
+  using propagate_on_container_swap = std::true_type;
   PageAllocator() = default;
+  explicit PageAllocator(BlockPool* pool) noexcept : pool_(pool) {}
   template <class U>
-  PageAllocator(const PageAllocator<U>&) noexcept {}
+  PageAllocator(const PageAllocator<U>& o) noexcept : pool_(o.pool()) {}
   T* allocate(std::size_t n) {
     if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_alloc();
-    return static_cast<T*>(detail::AllocateBlock(n * sizeof(T)));
+    return static_cast<T*>(pool_ ? pool_->Take(n * sizeof(T)) : detail::AllocateBlock(n * sizeof(T)));
   }
-  void deallocate(T* p, std::size_t n) noexcept { detail::FreeBlock(p, n * sizeof(T)); }
+  void deallocate(T* p, std::size_t n) noexcept {
+    if (pool_) pool_->Give(p, n * sizeof(T));
+    else detail::FreeBlock(p, n * sizeof(T));
+  }
+  BlockPool* pool() const noexcept { return pool_; }
   template <class U>
-  bool operator==(const PageAllocator<U>&) const noexcept { return true; }
+  bool operator==(const PageAllocator<U>& o) const noexcept { return pool_ == o.pool(); }
   template <class U>
-  bool operator!=(const PageAllocator<U>&) const noexcept { return false; }
+  bool operator!=(const PageAllocator<U>& o) const noexcept { return pool_ != o.pool(); }
+
+ private:
+  BlockPool* pool_ = nullptr;
 };
 
 // An uninitialised array of trivial T with the same policy, for buffers
 // whose every element is written before it is read (the first touch then
-// happens where they are written, e.g. in parallel tasks).
+// happens where they are written, e.g. in parallel tasks). With a pool: as
+// for PageAllocator.
 template <class T>
 class PageArray {
  public:
   PageArray() = default;
-  explicit PageArray(std::size_t n) : n_(n) {
+  explicit PageArray(std::size_t n, BlockPool* pool = nullptr) : n_(n), pool_(pool) {
     if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_alloc();
-    p_ = static_cast<T*>(detail::AllocateBlock(n * sizeof(T)));
+    p_ = static_cast<T*>(pool ? pool->Take(n * sizeof(T)) : detail::AllocateBlock(n * sizeof(T)));
   }
   PageArray(const PageArray&) = delete;
   PageArray& operator=(const PageArray&) = delete;
-  PageArray(PageArray&& o) noexcept : p_(o.p_), n_(o.n_) {
+  PageArray(PageArray&& o) noexcept : p_(o.p_), n_(o.n_), pool_(o.pool_) {
     o.p_ = nullptr;
     o.n_ = 0;
   }
   PageArray& operator=(PageArray&& o) noexcept {
     if (this != &o) {
-      detail::FreeBlock(p_, n_ * sizeof(T));
+      Free();
       p_ = o.p_;
       n_ = o.n_;
+      pool_ = o.pool_;
       o.p_ = nullptr;
       o.n_ = 0;
     }
     return *this;
   }
-  ~PageArray() { detail::FreeBlock(p_, n_ * sizeof(T)); }
+  ~PageArray() { Free(); }
   T* get() const { return p_; }
   std::size_t size() const { return n_; }
 
  private:
+  void Free() noexcept {
+    if (pool_) pool_->Give(p_, n_ * sizeof(T));
+    else detail::FreeBlock(p_, n_ * sizeof(T));
+  }
   T* p_ = nullptr;
   std::size_t n_ = 0;
+  BlockPool* pool_ = nullptr;
 };
 
 }  // namespace segstereo

@@ -29,6 +29,11 @@ struct RasterOptions {
 // image does not depend on it.
 DisparityImage PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, int width, int height,
                               const RasterOptions& options, int threads = 1);
+// The same into *out, whose storage is reused when it is large enough (a
+// caller painting frame after frame gets no fresh pages). The inputs are
+// checked before *out is touched.
+void PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, int width, int height,
+                    const RasterOptions& options, int threads, DisparityImage* out);
 DisparityImage PaintDisparity(const std::vector<Segment>& segments, const std::vector<Plane>& planes, int width,
                               int height, const RasterOptions& options, int threads = 1);
 

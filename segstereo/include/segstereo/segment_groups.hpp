@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "segstereo/page_allocator.hpp"
 #include "segstereo/segment.hpp"
 
 namespace segstereo {
@@ -37,10 +38,11 @@ SegmentSummary Summarise(const Segment& segment);
 
 // The groups (group id per segment, ids following the smallest member) of
 // segments given by summaries and their adjacent pairs (any order, duplicates
-// allowed); the same rule as GroupSmallSegments.
+// allowed); the same rule as GroupSmallSegments. pool: where the working
+// arrays' large blocks come from (page_allocator.hpp; null: fresh mappings).
 std::vector<std::int32_t> GroupMembership(const SegmentSummary* segments, std::size_t count,
                                           std::vector<std::pair<std::int32_t, std::int32_t>> adjacency,
-                                          std::int64_t min_area);
+                                          std::int64_t min_area, BlockPool* pool = nullptr);
 inline std::vector<std::int32_t> GroupMembership(const std::vector<SegmentSummary>& segments,
                                                  std::vector<std::pair<std::int32_t, std::int32_t>> adjacency,
                                                  std::int64_t min_area) {
@@ -56,10 +58,10 @@ SegmentGroups GroupSmallSegments(const std::vector<Segment>& segments, std::int6
 // The same for segments whose vectors were not kept (a view segmented as a
 // stream keeps their descriptors and collects the adjacency as segments
 // close): `adjacency` holds (earlier, later) id pairs, any order, duplicates
-// allowed. Identical groups.
+// allowed. Identical groups. pool: as for GroupMembership.
 SegmentGroups GroupSmallSegments(const SegmentDescriptor* segments, std::size_t count,
                                  std::vector<std::pair<std::int32_t, std::int32_t>> adjacency, std::int64_t min_area,
-                                 bool describe = true);
+                                 bool describe = true, BlockPool* pool = nullptr);
 inline SegmentGroups GroupSmallSegments(const std::vector<SegmentDescriptor>& segments,
                                         std::vector<std::pair<std::int32_t, std::int32_t>> adjacency,
                                         std::int64_t min_area, bool describe = true) {

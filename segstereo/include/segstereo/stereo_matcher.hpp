@@ -6,10 +6,13 @@
 #pragma once
 
 #include <cstdint>
+#include <cstddef>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "segstereo/image.hpp"
+#include "segstereo/page_allocator.hpp"
 #include "segstereo/plane_fit.hpp"
 #include "segstereo/rasterizer.hpp"
 #include "segstereo/plane_selector.hpp"
@@ -161,16 +164,39 @@ struct MatchResult {
   MatcherStats stats;
 };
 
+// Keeps its large working buffers (the right view's census image and the
+// grouping's per-segment arrays: about 34 MB at 6 MP) between calls, so that
+// frame after frame the kernel does not zero fresh pages for them
+// (page_allocator.hpp, BlockPool; docs/MATCHER.md). Output does not depend
+// on what is kept. Compute may be called from several threads at once.
 class StereoMatcher {
  public:
   explicit StereoMatcher(const MatcherOptions& options = MatcherOptions{});
+  // A copy has the same options and no buffers yet; a move takes the
+  // buffers along (the moved-from matcher may only be assigned or destroyed).
+  StereoMatcher(const StereoMatcher& o) : StereoMatcher(o.options_) {}
+  StereoMatcher& operator=(const StereoMatcher& o);
+  StereoMatcher(StereoMatcher&&) noexcept = default;
+  StereoMatcher& operator=(StereoMatcher&&) noexcept = default;
+  ~StereoMatcher();
+
   const MatcherOptions& options() const { return options_; }
   // left and right: same size, channels and type (uint8/uint16, 1/3/4
   // channels, any row stride). Throws InvalidArgument / TypeMismatch.
   MatchResult Compute(const ImageView& left, const ImageView& right) const;
+  // The same into *result, painting into the storage of result->disparity
+  // when it is large enough (a video loop reusing one MatchResult gets no
+  // fresh pages for the output either). If the inputs are rejected,
+  // *result is untouched.
+  void Compute(const ImageView& left, const ImageView& right, MatchResult* result) const;
+
+  std::size_t kept_bytes() const;  // working buffers kept now
+  void ReleaseBuffers();           // returns them to the system
 
  private:
+  void Run(const ImageView& left, const ImageView& right, MatchResult& result) const;
   MatcherOptions options_;
+  std::unique_ptr<BlockPool> pool_;  // null only when moved from
 };
 
 }  // namespace segstereo
