@@ -28,14 +28,14 @@ import numpy as np  # noqa: E402
 import segstereo as ss  # noqa: E402
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
     here = os.path.dirname(os.path.abspath(__file__))
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scene", default=os.path.join(here, "..", "..", "shared", "data", "middlebury2014_H", "Adirondack"))
     ap.add_argument("--no-upscale", action="store_true", help="the scene as it is (default: upscaled 2x)")
     ap.add_argument("--calls", type=int, default=15, help="calls of each variant per thread count")
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     if a.calls < 1:
         ap.error("--calls must be >= 1")
     base = ss.load_scene(a.scene)

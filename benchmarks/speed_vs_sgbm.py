@@ -10,7 +10,10 @@ host's speed drifts over seconds to minutes, so each round's ratio compares
 processes measured seconds apart. Times: the median over all calls; speed-up:
 the median of the rounds' ratios (their range in brackets); peak: the first
 call of each round's process, median over the rounds. Prints a Markdown
-table (docs/MATCHER.md).
+table (docs/MATCHER.md). With `--reuse`, segstereo runs through one
+`segstereo.Matcher` per process, which keeps its working buffers between
+calls (video use; the peak is still the first call's, when nothing is kept).
+`--inputs` picks inputs by name (e.g. --inputs "real 2xH").
 
     PYTHONPATH=build/dev/python python3 benchmarks/speed_vs_sgbm.py --rounds 3 --repeats 3
 """
@@ -40,9 +43,12 @@ else:
         base = ss.resize_scene(base, 2 * base.left.shape[1], 2 * base.left.shape[0])
     left, right, ndisp = base.left, base.right, base.ndisp
 out = []
+matcher = ss.Matcher(ndisp=ndisp, threads=spec["threads"]) if spec.get("reuse") else None
 for k in range(spec["repeats"]):
     if spec["method"] == "sgbm":
         m = profiling.measure(ss.baselines.sgbm, left, right, int(ndisp))
+    elif matcher is not None:  # its first call maps the buffers, as match does on every call
+        m = profiling.measure(matcher.match, left, right)
     else:
         m = profiling.measure(ss.match, left, right, ndisp=ndisp, threads=spec["threads"])
     out.append({"seconds": m.seconds, "peak_mb": m.peak_increase_mb})
@@ -64,6 +70,8 @@ def main(argv=None) -> int:
     p.add_argument("--scene", default="Adirondack")
     p.add_argument("--repeats", type=int, default=3, help="calls per process")
     p.add_argument("--rounds", type=int, default=3, help="times every (input, method) process is run, in turn")
+    p.add_argument("--reuse", action="store_true", help="segstereo through one Matcher per process (buffers kept)")
+    p.add_argument("--inputs", nargs="+", help="only these inputs (names as in the table)")
     args = p.parse_args(argv)
     if args.repeats < 1 or args.rounds < 1:
         p.error("--repeats and --rounds must be >= 1")
@@ -75,12 +83,18 @@ def main(argv=None) -> int:
         ("synth 1.4 MP", {"input": "synth", "width": 1440, "height": 960}),
         ("synth 6 MP", {"input": "synth", "width": 3000, "height": 2000}),
     ]
+    if args.inputs:
+        unknown = set(args.inputs) - {name for name, _ in inputs}
+        if unknown:
+            p.error(f"unknown inputs {sorted(unknown)}; known: {[name for name, _ in inputs]}")
+        inputs = [(name, spec) for name, spec in inputs if name in args.inputs]
     methods = (("sgbm", 1), ("segstereo", 1), ("segstereo", 2))
     res = {name: {m: [] for m in methods} for name, _ in inputs}  # per round: the child's result
     for _ in range(args.rounds):
         for name, spec in inputs:
             for method, threads in methods:
-                res[name][(method, threads)].append(measure(dict(spec, method=method, threads=threads, repeats=args.repeats)))
+                res[name][(method, threads)].append(
+                    measure(dict(spec, method=method, threads=threads, repeats=args.repeats, reuse=args.reuse)))
     print("| input | size | ndisp | SGBM 1 thread [s] | segstereo 1 thread [s] | segstereo 2 threads [s] | "
           "speed-up 1 thread | speed-up 2 threads | SGBM peak [MB] | segstereo peak 1 / 2 threads [MB] | "
           "memory ratio (1 / 2 threads) |")

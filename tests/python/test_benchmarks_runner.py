@@ -53,3 +53,15 @@ def test_time_budget_skips_and_says_so(tmp_path):
     m2.last[("synth", "sgbm")] = {"width": 100, "height": 100, "ndisp": 10, "seconds": [0.1], "peak_mb": [5.0]}
     res = m2.run("synth", {}, "sgbm", 200, 200, 10)  # 4x the pixels: predicted 20 MB
     assert "memory budget" in res["skipped"]
+
+
+def test_matcher_reuse_benchmark_runs_and_checks_equality(tmp_path, capsys):
+    spec = importlib.util.spec_from_file_location("matcher_reuse", _RUN_ALL.parent / "matcher_reuse.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    synth.write_middlebury(synth.scene(160, 120, seed=4, num_objects=3), tmp_path / "s0")
+    assert mod.main(["--scene", str(tmp_path / "s0"), "--no-upscale", "--calls", "2", "--threads", "1", "2"]) == 0
+    out = capsys.readouterr().out
+    rows = [ln for ln in out.splitlines() if ln.startswith(("| 1 |", "| 2 |"))]
+    assert len(rows) == 4
+    assert sum("Matcher.match (kept buffers)" in ln for ln in rows) == 2
