@@ -246,7 +246,8 @@ void BindMatch(py::module_& m) {
       "Runs StereoMatcher; returns a dict (disparity, confidence, labels, timings, stats). Use segstereo.match.");
   py::class_<StereoMatcher>(m, "_Matcher",
                             "StereoMatcher that keeps its working buffers between calls. Use segstereo.Matcher.")
-      .def(py::init<const MatcherOptions&>(), py::arg("options"))
+      .def(py::init<const MatcherOptions&, bool>(), py::arg("options"), py::arg("keep_buffers") = true)
+      .def_property_readonly("keeps_buffers", &StereoMatcher::keeps_buffers)
       .def_property_readonly("options", &StereoMatcher::options)
       .def(
           "compute",

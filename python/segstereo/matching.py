@@ -116,10 +116,12 @@ def _result(out: dict) -> MatchResult:
 
 class Matcher:
     """A matcher for frame after frame: the options of `match`, fixed once,
-    and the working buffers (the right view's census image and the
-    grouping's arrays, about 34 MB at 6 MP) kept between calls instead of
-    being mapped, zeroed by the kernel and unmapped on every call. Output
-    is identical to `match` with the same options.
+    and (keep_buffers=True, the default) the working buffers (the right
+    view's census image and the grouping's arrays, about 34 MB at 6 MP) kept
+    between calls instead of being mapped, zeroed by the kernel and unmapped
+    on every call. The price is memory: what is kept stays resident between
+    calls and adds to a call's peak (docs/MATCHER.md). Output is identical
+    to `match` with the same options.
 
         m = segstereo.Matcher(ndisp=290)
         for left, right in frames:
@@ -129,12 +131,19 @@ class Matcher:
     Calls release the GIL; several threads may share one Matcher.
     """
 
-    def __init__(self, ndisp: float | None = None, min_disparity: float = 0.0, **options: Any):
-        self._m = _core._Matcher(make_options(ndisp=ndisp, min_disparity=min_disparity, **options))
+    def __init__(self, ndisp: float | None = None, min_disparity: float = 0.0, keep_buffers: bool = True,
+                 **options: Any):
+        if not isinstance(keep_buffers, bool):
+            raise TypeError(f"keep_buffers must be a bool, got {keep_buffers!r}")
+        self._m = _core._Matcher(make_options(ndisp=ndisp, min_disparity=min_disparity, **options), keep_buffers)
 
     @property
     def options(self) -> "_core.MatcherOptions":
         return self._m.options
+
+    @property
+    def keeps_buffers(self) -> bool:
+        return self._m.keeps_buffers
 
     @property
     def kept_bytes(self) -> int:

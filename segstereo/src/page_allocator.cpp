@@ -1,6 +1,5 @@
 #include "segstereo/page_allocator.hpp"
 
-#include <algorithm>
 #include <cstdint>
 
 #if defined(__linux__)
@@ -91,11 +90,9 @@ void BlockPool::Give(void* p, std::size_t bytes) noexcept {
     detail::FreePages(p, len);
     return;
   }
-  if (kept_.size() > max_blocks_) {
-    auto smallest = std::min_element(kept_.begin(), kept_.end(),
-                                     [](const Block& a, const Block& b) { return a.len < b.len; });
-    detail::FreePages(smallest->p, smallest->len);
-    kept_.erase(smallest);
+  if (kept_.size() > max_blocks_) {  // the one given back longest ago
+    detail::FreePages(kept_.front().p, kept_.front().len);
+    kept_.erase(kept_.begin());
   }
 }
 

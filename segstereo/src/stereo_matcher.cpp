@@ -196,8 +196,8 @@ Mirrored Mirror(const ImageView& v) {
 
 }  // namespace
 
-StereoMatcher::StereoMatcher(const MatcherOptions& options)
-    : options_(options), pool_(std::make_unique<BlockPool>()) {
+StereoMatcher::StereoMatcher(const MatcherOptions& options, bool keep_buffers)
+    : options_(options), pool_(keep_buffers ? std::make_shared<BlockPool>() : nullptr) {
   options_.Check();
 }
 
@@ -206,7 +206,7 @@ StereoMatcher::~StereoMatcher() = default;
 StereoMatcher& StereoMatcher::operator=(const StereoMatcher& o) {
   if (this != &o) {
     options_ = o.options_;
-    pool_ = std::make_unique<BlockPool>();
+    pool_ = o.pool_ ? std::make_shared<BlockPool>() : nullptr;
   }
   return *this;
 }
@@ -247,7 +247,7 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   const MatcherOptions& o = options_;
   const int width = left.width, height = left.height;
   const bool scanline = o.correspondence == MatcherOptions::Correspondence::kScanline;
-  BlockPool* const pool = pool_.get();  // working buffers kept between calls
+  BlockPool* const pool = pool_.get();  // working buffers kept between calls, or null
 
   // 1. Segment both views (in parallel).
   SegmenterOptions so = o.segmenter;
@@ -482,6 +482,9 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   RasterOptions ro;
   ro.min_disparity = o.min_disparity;
   ro.max_disparity = o.max_disparity;
+  // With a pool the output takes the census image's block, just given back
+  // (the same size); the image holds the pool, and its block returns there.
+  if (pool_ && result.disparity.empty()) result.disparity = DisparityImage(PageAllocator<float>(pool_));
   PaintDisparity(left_spans, seg_planes, width, height, ro, o.threads, &result.disparity);
   if (o.keep_confidence) {
     std::vector<float> conf(nl, 0.0f);

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <new>
 #include <sstream>
 #include <set>
@@ -184,16 +185,20 @@ TEST(BlockPool, SmallRequestsAreNotKept) {
   EXPECT_EQ(pool.kept_blocks(), 0u);
 }
 
-TEST(BlockPool, KeepsAtMostItsBlockCountDroppingTheSmallest) {
+TEST(BlockPool, KeepsAtMostItsBlockCountDroppingTheOldest) {
   BlockPool pool(2);
   void* a = pool.Take(2 * kMiB);
   void* b = pool.Take(3 * kMiB);
   void* c = pool.Take(4 * kMiB);
   pool.Give(b, 3 * kMiB);
   pool.Give(c, 4 * kMiB);
-  pool.Give(a, 2 * kMiB);  // the third: the smallest (this one) is unmapped
+  pool.Give(a, 2 * kMiB);  // the third: the one given back first (b) is unmapped
   EXPECT_EQ(pool.kept_blocks(), 2u);
-  EXPECT_EQ(pool.kept_bytes(), 7 * kMiB);
+  EXPECT_EQ(pool.kept_bytes(), 6 * kMiB);
+  EXPECT_EQ(pool.Take(2 * kMiB), a);
+  EXPECT_EQ(pool.Take(4 * kMiB), c);
+  pool.Give(a, 2 * kMiB);
+  pool.Give(c, 4 * kMiB);
   BlockPool none(0);
   none.Give(none.Take(2 * kMiB), 2 * kMiB);
   EXPECT_EQ(none.kept_blocks(), 0u);
@@ -222,6 +227,37 @@ TEST(BlockPool, ContainersAndArraysTakeFromItAndGiveBack) {
   EXPECT_TRUE(PageAllocator<int>(&pool) == PageAllocator<char>(&pool));
   EXPECT_FALSE(PageAllocator<int>(&pool) == PageAllocator<int>(&other));
   EXPECT_FALSE(PageAllocator<int>(&pool) == PageAllocator<int>());
+}
+
+TEST(BlockPool, AnImageHoldingThePoolGivesItsBlockBackWhenFreedLater) {
+  auto pool = std::make_shared<BlockPool>();
+  std::weak_ptr<BlockPool> watch = pool;
+  Image<float> img{PageAllocator<float>(pool)};
+  img.Reset(1024, 1024, 1, 2.0f);  // 4 MiB: from the pool
+  const float* block = img.data();
+  Image<float> moved = std::move(img);  // the allocator goes along with the block
+  EXPECT_EQ(moved.data(), block);
+  moved.Reset(1000, 1000, 1, 3.0f);  // smaller: the same storage
+  EXPECT_EQ(moved.data(), block);
+  EXPECT_EQ(moved.at(999, 999), 3.0f);
+  pool.reset();  // the image keeps the pool alive
+  ASSERT_FALSE(watch.expired());
+  EXPECT_EQ(watch.lock()->kept_blocks(), 0u);
+  {
+    Image<float> gone = std::move(moved);
+  }  // freed: its block went back to the pool, which then went away with it
+  EXPECT_TRUE(watch.expired());
+  // And while the pool lives, the block is kept for the next request.
+  auto p2 = std::make_shared<BlockPool>();
+  const float* b2 = nullptr;
+  {
+    Image<float> a{PageAllocator<float>(p2)};
+    a.Reset(1024, 1024);
+    b2 = a.data();
+  }
+  EXPECT_EQ(p2->kept_blocks(), 1u);
+  EXPECT_EQ(p2->Take(4 * kMiB), b2);
+  p2->Give(const_cast<float*>(b2), 4 * kMiB);
 }
 
 TEST(BlockPool, ThreadsNeverShareABlock) {

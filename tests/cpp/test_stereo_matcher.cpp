@@ -242,23 +242,31 @@ TEST(StereoMatcher, KeptBuffersDoNotChangeTheOutput) {
     MatcherOptions o = Options(big);
     o.max_disparity = std::max(big.ndisp, small.ndisp);
     o.threads = threads;
-    const StereoMatcher m(o);
+    const StereoMatcher m(o, /*keep_buffers=*/true);
+    EXPECT_TRUE(m.keeps_buffers());
     EXPECT_EQ(m.kept_bytes(), 0u);
-    const MatchResult fresh_big = StereoMatcher(o).Compute(big.left.view(), big.right.view());
-    const MatchResult fresh_small = StereoMatcher(o).Compute(small.left.view(), small.right.view());
+    const StereoMatcher plain(o);  // the default keeps nothing
+    EXPECT_FALSE(plain.keeps_buffers());
+    const MatchResult fresh_big = plain.Compute(big.left.view(), big.right.view());
+    EXPECT_EQ(plain.kept_bytes(), 0u);
+    const MatchResult fresh_small = plain.Compute(small.left.view(), small.right.view());
     for (int frame = 0; frame < 4; ++frame) {
       const SynthScene& s = frame % 2 ? small : big;
-      const MatchResult r = m.Compute(s.left.view(), s.right.view());
-      ExpectSameDisparity(r.disparity, (frame % 2 ? fresh_small : fresh_big).disparity);
-      EXPECT_EQ(r.group, (frame % 2 ? fresh_small : fresh_big).group);
-      EXPECT_GE(m.kept_bytes(), std::size_t{1024} * 640 * 4 / 2) << "the census block is kept";
+      {
+        const MatchResult r = m.Compute(s.left.view(), s.right.view());
+        ExpectSameDisparity(r.disparity, (frame % 2 ? fresh_small : fresh_big).disparity);
+        EXPECT_EQ(r.group, (frame % 2 ? fresh_small : fresh_big).group);
+      }
+      // The census block became the disparity's, which went back when freed.
+      EXPECT_GE(m.kept_bytes(), std::size_t{1024} * 640 * 4 / 2);
     }
     const_cast<StereoMatcher&>(m).ReleaseBuffers();
     EXPECT_EQ(m.kept_bytes(), 0u);
     // A copy starts without buffers and computes the same; a move takes them along.
-    StereoMatcher a(o);
+    StereoMatcher a(o, true);
     a.Compute(big.left.view(), big.right.view());
     const StereoMatcher copy(a);
+    EXPECT_TRUE(copy.keeps_buffers());
     EXPECT_EQ(copy.kept_bytes(), 0u);
     EXPECT_GT(a.kept_bytes(), 0u);
     ExpectSameDisparity(copy.Compute(big.left.view(), big.right.view()).disparity, fresh_big.disparity);
@@ -273,7 +281,7 @@ TEST(StereoMatcher, ComputeIntoAResultReusesItsDisparityStorage) {
   SynthScene s = Scene(640, 480, 33, 0.2, 0.5, 5), other = Scene(320, 240, 34, 0.0, 0.0, 3);
   MatcherOptions o = Options(s);
   o.max_disparity = std::max(s.ndisp, other.ndisp);
-  const StereoMatcher m(o);
+  const StereoMatcher m(o, true);
   const MatchResult ref = m.Compute(s.left.view(), s.right.view());
   MatchResult r;
   m.Compute(s.left.view(), s.right.view(), &r);

@@ -150,9 +150,15 @@ def test_matcher_keeps_buffers_and_matches_like_match():
             np.testing.assert_array_equal(r.disparity, ref.disparity)
             np.testing.assert_array_equal(r.segments["group"], ref.segments["group"])
             assert r.timings.keys() == ref.timings.keys()
+            del r  # the census block became its disparity's, which goes back to the matcher when freed
             assert m.kept_bytes >= 1024 * 640 * 4 // 2
         m.release_buffers()
         assert m.kept_bytes == 0
+    plain = segstereo.Matcher(ndisp=nd, keep_buffers=False)
+    assert not plain.keeps_buffers
+    np.testing.assert_array_equal(plain.match(big.left, big.right).disparity,
+                                  segstereo.match(big.left, big.right, ndisp=nd).disparity)
+    assert plain.kept_bytes == 0
 
 
 def test_matcher_rejects_bad_options_and_input(pair):
@@ -160,6 +166,8 @@ def test_matcher_rejects_bad_options_and_input(pair):
         segstereo.Matcher(no_such_option=1)
     with pytest.raises(ValueError, match="ndisp"):
         segstereo.Matcher(ndisp=0)
+    with pytest.raises(TypeError, match="keep_buffers"):
+        segstereo.Matcher(keep_buffers="yes")
     m = segstereo.Matcher(ndisp=pair.ndisp)
     with pytest.raises(ValueError, match="same size"):
         m.match(pair.left, pair.right[:-1])

@@ -85,6 +85,9 @@ class Image {
 
   Image() = default;
   Image(int width, int height, int channels = 1, T fill = T()) { Reset(width, height, channels, fill); }
+  // An empty image whose storage will come from `alloc` (e.g. a matcher's
+  // BlockPool); Reset keeps it.
+  explicit Image(const PageAllocator<T>& alloc) : data_(alloc) {}
 
   void Reset(int width, int height, int channels = 1, T fill = T()) {
     if (width < 0 || height < 0 || channels <= 0)

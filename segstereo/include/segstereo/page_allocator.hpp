@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <mutex>
 #include <new>
 #include <type_traits>
@@ -46,13 +47,15 @@ inline void FreeBlock(void* p, std::size_t bytes) {
 // pages resident, already zeroed and faulted in) and serves a later request
 // of at most its size and more than half of it, so a matcher called frame
 // after frame stops paying the kernel for fresh pages (docs/MATCHER.md).
-// Owned by whoever calls repeatedly (StereoMatcher keeps one); it holds at
-// most `max_blocks` blocks (beyond that the smallest is unmapped). Requests
-// below kPageBlockBytes go to operator new as usual. Thread-safe. Blocks
-// still out when the pool is destroyed must not be given back to it.
+// Owned by whoever calls repeatedly (a StereoMatcher with keep_buffers); it
+// holds at most `max_blocks` blocks (beyond that the one given back longest
+// ago is unmapped: a block that is not needed again ages out). Requests
+// below kPageBlockBytes go to operator new as usual. Thread-safe. A block
+// must go back to the pool it came from while that pool exists (a
+// PageAllocator holding the pool by shared_ptr sees to that).
 class BlockPool {
  public:
-  explicit BlockPool(std::size_t max_blocks = 16) : max_blocks_(max_blocks) {}
+  explicit BlockPool(std::size_t max_blocks = 8) : max_blocks_(max_blocks) {}
   BlockPool(const BlockPool&) = delete;
   BlockPool& operator=(const BlockPool&) = delete;
   ~BlockPool() { Clear(); }
@@ -74,23 +77,27 @@ class BlockPool {
   };
   mutable std::mutex mu_;
   std::size_t max_blocks_;
-  std::vector<Block> kept_;  // given back, free
+  std::vector<Block> kept_;  // given back, free; oldest first
   std::vector<Block> out_;   // taken from a kept block: Give needs its mapped length
   std::size_t reused_ = 0;
 };
 
 // A std allocator with the policy above (Image<T>'s storage). With a pool,
-// large blocks come from and go back to it; the pool must outlive every
-// container that uses it (working buffers of one call, not results).
+// large blocks come from and go back to it. Given a shared_ptr it keeps the
+// pool alive (an image handed to the caller can outlive the matcher whose
+// pool it came from); given a raw pointer the caller guarantees that the
+// pool outlives the container (working buffers of one call).
 template <class T>
 struct PageAllocator {
   using value_type = T;
   using propagate_on_container_move_assignment = std::true_type;
   using propagate_on_container_swap = std::true_type;
   PageAllocator() = default;
-  explicit PageAllocator(BlockPool* pool) noexcept : pool_(pool) {}
+  explicit PageAllocator(std::shared_ptr<BlockPool> pool) noexcept : pool_(std::move(pool)) {}
+  // Not owning (the aliasing constructor with no owner).
+  explicit PageAllocator(BlockPool* pool) noexcept : pool_(std::shared_ptr<void>(), pool) {}
   template <class U>
-  PageAllocator(const PageAllocator<U>& o) noexcept : pool_(o.pool()) {}
+  PageAllocator(const PageAllocator<U>& o) noexcept : pool_(o.shared_pool()) {}
   T* allocate(std::size_t n) {
     if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_alloc();
     return static_cast<T*>(pool_ ? pool_->Take(n * sizeof(T)) : detail::AllocateBlock(n * sizeof(T)));
@@ -99,14 +106,15 @@ struct PageAllocator {
     if (pool_) pool_->Give(p, n * sizeof(T));
     else detail::FreeBlock(p, n * sizeof(T));
   }
-  BlockPool* pool() const noexcept { return pool_; }
+  BlockPool* pool() const noexcept { return pool_.get(); }
+  const std::shared_ptr<BlockPool>& shared_pool() const noexcept { return pool_; }
   template <class U>
-  bool operator==(const PageAllocator<U>& o) const noexcept { return pool_ == o.pool(); }
+  bool operator==(const PageAllocator<U>& o) const noexcept { return pool() == o.pool(); }
   template <class U>
-  bool operator!=(const PageAllocator<U>& o) const noexcept { return pool_ != o.pool(); }
+  bool operator!=(const PageAllocator<U>& o) const noexcept { return pool() != o.pool(); }
 
  private:
-  BlockPool* pool_ = nullptr;
+  std::shared_ptr<BlockPool> pool_;
 };
 
 // An uninitialised array of trivial T with the same policy, for buffers

@@ -164,17 +164,24 @@ struct MatchResult {
   MatcherStats stats;
 };
 
-// Keeps its large working buffers (the right view's census image and the
-// grouping's per-segment arrays: about 34 MB at 6 MP) between calls, so that
-// frame after frame the kernel does not zero fresh pages for them
-// (page_allocator.hpp, BlockPool; docs/MATCHER.md). Output does not depend
-// on what is kept. Compute may be called from several threads at once.
+// keep_buffers: keep the large working buffers between calls, so that frame
+// after frame the kernel does not zero fresh pages for them
+// (page_allocator.hpp, BlockPool; docs/MATCHER.md): the right view's census
+// image and the grouping's per-segment arrays (about 34 MB at 6 MP) come
+// from the matcher's pool and go back to it, the disparity is painted into
+// the census image's block once the selection is done with it, and a
+// disparity image the caller frees later goes back to the pool too (it
+// holds the pool alive) and serves a later census. The price is memory:
+// what is kept stays resident between calls (kept_bytes()), and the
+// grouping's arrays add to a call's peak. Without it (the default) every
+// call maps its buffers afresh and unmaps them as it goes. Output does not
+// depend on it. Compute may be called from several threads at once.
 class StereoMatcher {
  public:
-  explicit StereoMatcher(const MatcherOptions& options = MatcherOptions{});
-  // A copy has the same options and no buffers yet; a move takes the
-  // buffers along (the moved-from matcher may only be assigned or destroyed).
-  StereoMatcher(const StereoMatcher& o) : StereoMatcher(o.options_) {}
+  explicit StereoMatcher(const MatcherOptions& options = MatcherOptions{}, bool keep_buffers = false);
+  // A copy has the same options and policy, and no buffers yet; a move takes
+  // the buffers along (the moved-from matcher may only be assigned or destroyed).
+  StereoMatcher(const StereoMatcher& o) : StereoMatcher(o.options_, o.pool_ != nullptr) {}
   StereoMatcher& operator=(const StereoMatcher& o);
   StereoMatcher(StereoMatcher&&) noexcept = default;
   StereoMatcher& operator=(StereoMatcher&&) noexcept = default;
@@ -190,13 +197,14 @@ class StereoMatcher {
   // *result is untouched.
   void Compute(const ImageView& left, const ImageView& right, MatchResult* result) const;
 
-  std::size_t kept_bytes() const;  // working buffers kept now
+  bool keeps_buffers() const { return pool_ != nullptr; }
+  std::size_t kept_bytes() const;  // working buffers kept now (0 without keep_buffers)
   void ReleaseBuffers();           // returns them to the system
 
  private:
   void Run(const ImageView& left, const ImageView& right, MatchResult& result) const;
   MatcherOptions options_;
-  std::unique_ptr<BlockPool> pool_;  // null only when moved from
+  std::shared_ptr<BlockPool> pool_;  // null: nothing kept (keep_buffers false, or moved from)
 };
 
 }  // namespace segstereo
