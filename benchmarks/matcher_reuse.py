@@ -9,7 +9,10 @@ CPU time and minor page faults per call (the kernel's share), the medians
 of the selection and grouping stages, and the median peak memory of a call
 above the RSS before it, counting for the Matcher the buffers it kept from
 the call before (resident all along: what the process needs above the
-inputs); checks that both give the same disparities.
+inputs); checks that both give the same disparities. Each call is preceded
+by malloc_trim, as in profiling.measure (the speed benchmark's protocol), so
+both variants fault in again the heap pages malloc returned; a video loop
+without it has fewer faults in both.
 
     PYTHONPATH=build/dev/python python3 benchmarks/matcher_reuse.py --calls 15
 """

@@ -196,8 +196,14 @@ Mirrored Mirror(const ImageView& v) {
 
 }  // namespace
 
+struct StereoMatcher::Workspace {
+  std::shared_ptr<BlockPool> pool = std::make_shared<BlockPool>();  // images painted from it hold it
+  // Segment records of the streamed views in the last call.
+  std::atomic<std::size_t> left_descriptors{0}, right_summaries{0};
+};
+
 StereoMatcher::StereoMatcher(const MatcherOptions& options, bool keep_buffers)
-    : options_(options), pool_(keep_buffers ? std::make_shared<BlockPool>() : nullptr) {
+    : options_(options), ws_(keep_buffers ? std::make_shared<Workspace>() : nullptr) {
   options_.Check();
 }
 
@@ -206,15 +212,15 @@ StereoMatcher::~StereoMatcher() = default;
 StereoMatcher& StereoMatcher::operator=(const StereoMatcher& o) {
   if (this != &o) {
     options_ = o.options_;
-    pool_ = o.pool_ ? std::make_shared<BlockPool>() : nullptr;
+    ws_ = o.ws_ ? std::make_shared<Workspace>() : nullptr;
   }
   return *this;
 }
 
-std::size_t StereoMatcher::kept_bytes() const { return pool_ ? pool_->kept_bytes() : 0; }
+std::size_t StereoMatcher::kept_bytes() const { return ws_ ? ws_->pool->kept_bytes() : 0; }
 
 void StereoMatcher::ReleaseBuffers() {
-  if (pool_) pool_->Clear();
+  if (ws_) ws_->pool->Clear();
 }
 
 MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right) const {
@@ -247,7 +253,12 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   const MatcherOptions& o = options_;
   const int width = left.width, height = left.height;
   const bool scanline = o.correspondence == MatcherOptions::Correspondence::kScanline;
-  BlockPool* const pool = pool_.get();  // working buffers kept between calls, or null
+  BlockPool* const pool = ws_ ? ws_->pool.get() : nullptr;  // working buffers kept between calls, or null
+  // Room for about as many segment records as the last call had (an eighth more).
+  auto reserve = [&](const std::atomic<std::size_t>* last) {
+    const std::size_t n = last ? last->load(std::memory_order_relaxed) : 0;
+    return n + n / 8;
+  };
 
   // 1. Segment both views (in parallel).
   SegmenterOptions so = o.segmenter;
@@ -329,7 +340,7 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
           // Mapped pages grown in place (mapped_array.hpp): a doubling
           // vector's left-behind blocks raised the peak RSS.
           {
-            detail::MappedArray<SegmentDescriptor> descriptors;
+            detail::MappedArray<SegmentDescriptor> descriptors(pool, reserve(ws_ ? &ws_->left_descriptors : nullptr));
             std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
             try {
               stream_view(left, so_left, &lrows, &adjacency, [&](const Segment& s) {
@@ -342,6 +353,7 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
             }
             left_rows_ready.set_value();  // lrows is the right side's now (below)
             seg_ms[0] = Ms(a0, Clock::now());
+            if (ws_) ws_->left_descriptors.store(descriptors.size(), std::memory_order_relaxed);
             lg = GroupSmallSegments(descriptors.data(), descriptors.size(), std::move(adjacency), group_area,
                                     /*describe=*/true, pool);
           }  // the descriptors are freed before the census below
@@ -365,11 +377,12 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
         if (stream_right) {
           const auto b1 = [&] {  // the summaries are freed before the census below
             // Mapped pages grown in place, as the left view's descriptors.
-            detail::MappedArray<SegmentSummary> summaries;
+            detail::MappedArray<SegmentSummary> summaries(pool, reserve(ws_ ? &ws_->right_summaries : nullptr));
             std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
             stream_view(right, so_right, &rrows, &adjacency,
                         [&](const Segment& s) { summaries.push_back(Summarise(s)); });
             right_segments = static_cast<std::int64_t>(summaries.size());
+            if (ws_) ws_->right_summaries.store(summaries.size(), std::memory_order_relaxed);
             const auto t = Clock::now();
             FinishSampledRows(right, iscale, false, &rrows);
             RelabelRuns(GroupMembership(summaries.data(), summaries.size(), std::move(adjacency), group_area, pool),
@@ -484,7 +497,7 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   ro.max_disparity = o.max_disparity;
   // With a pool the output takes the census image's block, just given back
   // (the same size); the image holds the pool, and its block returns there.
-  if (pool_ && result.disparity.empty()) result.disparity = DisparityImage(PageAllocator<float>(pool_));
+  if (ws_ && result.disparity.empty()) result.disparity = DisparityImage(PageAllocator<float>(ws_->pool));
   PaintDisparity(left_spans, seg_planes, width, height, ro, o.threads, &result.disparity);
   if (o.keep_confidence) {
     std::vector<float> conf(nl, 0.0f);

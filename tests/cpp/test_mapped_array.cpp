@@ -42,5 +42,42 @@ TEST(MappedArray, SmallAndEmptyArrays) {
   EXPECT_EQ(empty.size(), 0u);
 }
 
+TEST(MappedArray, WithAPoolStartsInItsBlockAndGivesItsStorageBack) {
+  constexpr std::size_t kMiB = std::size_t{1} << 20;
+  BlockPool pool;
+  void* kept = pool.Take(4 * kMiB);
+  pool.Give(kept, 4 * kMiB);
+  const std::size_t fit = 4 * kMiB / sizeof(std::int64_t);
+  {
+    detail::MappedArray<std::int64_t> a(&pool, fit);  // last frame's block
+    EXPECT_EQ(pool.kept_blocks(), 0u);
+    for (std::size_t i = 0; i < fit; ++i) a.push_back(static_cast<std::int64_t>(i) * 7);
+    EXPECT_EQ(static_cast<const void*>(a.data()), kept);
+    // One more than fits: the records move to a mapping of its own, the block goes back.
+    a.push_back(-1);
+    EXPECT_NE(static_cast<const void*>(a.data()), kept);
+    EXPECT_EQ(pool.kept_blocks(), 1u);
+    ASSERT_EQ(a.size(), fit + 1);
+    for (std::size_t i = 0; i < fit; ++i) ASSERT_EQ(a[i], static_cast<std::int64_t>(i) * 7);
+    EXPECT_EQ(a[fit], -1);
+  }
+  // Its own 8 MiB mapping went to the pool as well, and serves the next request of that size.
+  EXPECT_EQ(pool.kept_blocks(), 2u);
+  EXPECT_EQ(pool.kept_bytes(), 12 * kMiB);
+  {
+    detail::MappedArray<std::int64_t> b(&pool, 7 * kMiB / sizeof(std::int64_t));
+    b.push_back(5);
+    EXPECT_EQ(pool.kept_blocks(), 1u);
+    EXPECT_EQ(b[0], 5);
+  }
+  // A small reservation takes nothing from the pool, and its small mapping is not kept.
+  {
+    detail::MappedArray<std::int64_t> c(&pool, 10);
+    c.push_back(1);
+    EXPECT_EQ(pool.kept_blocks(), 2u);
+  }
+  EXPECT_EQ(pool.kept_blocks(), 2u);
+}
+
 }  // namespace
 }  // namespace segstereo

@@ -167,8 +167,9 @@ struct MatchResult {
 // keep_buffers: keep the large working buffers between calls, so that frame
 // after frame the kernel does not zero fresh pages for them
 // (page_allocator.hpp, BlockPool; docs/MATCHER.md): the right view's census
-// image and the grouping's per-segment arrays (about 34 MB at 6 MP) come
-// from the matcher's pool and go back to it, the disparity is painted into
+// image, the grouping's per-segment arrays and the segment records of the
+// streamed views (about 50 MB at 6 MP) come from the matcher's pool and go
+// back to it (the records' blocks sized by the last call), the disparity is painted into
 // the census image's block once the selection is done with it, and a
 // disparity image the caller frees later goes back to the pool too (it
 // holds the pool alive) and serves a later census. The price is memory:
@@ -181,7 +182,7 @@ class StereoMatcher {
   explicit StereoMatcher(const MatcherOptions& options = MatcherOptions{}, bool keep_buffers = false);
   // A copy has the same options and policy, and no buffers yet; a move takes
   // the buffers along (the moved-from matcher may only be assigned or destroyed).
-  StereoMatcher(const StereoMatcher& o) : StereoMatcher(o.options_, o.pool_ != nullptr) {}
+  StereoMatcher(const StereoMatcher& o) : StereoMatcher(o.options_, o.ws_ != nullptr) {}
   StereoMatcher& operator=(const StereoMatcher& o);
   StereoMatcher(StereoMatcher&&) noexcept = default;
   StereoMatcher& operator=(StereoMatcher&&) noexcept = default;
@@ -197,14 +198,15 @@ class StereoMatcher {
   // *result is untouched.
   void Compute(const ImageView& left, const ImageView& right, MatchResult* result) const;
 
-  bool keeps_buffers() const { return pool_ != nullptr; }
+  bool keeps_buffers() const { return ws_ != nullptr; }
   std::size_t kept_bytes() const;  // working buffers kept now (0 without keep_buffers)
   void ReleaseBuffers();           // returns them to the system
 
  private:
   void Run(const ImageView& left, const ImageView& right, MatchResult& result) const;
   MatcherOptions options_;
-  std::shared_ptr<BlockPool> pool_;  // null: nothing kept (keep_buffers false, or moved from)
+  struct Workspace;  // the pool and last call's sizes (stereo_matcher.cpp)
+  std::shared_ptr<Workspace> ws_;  // null: nothing kept (keep_buffers false, or moved from)
 };
 
 }  // namespace segstereo
