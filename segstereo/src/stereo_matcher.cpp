@@ -254,6 +254,12 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   const int width = left.width, height = left.height;
   const bool scanline = o.correspondence == MatcherOptions::Correspondence::kScanline;
   BlockPool* const pool = ws_ ? ws_->pool.get() : nullptr;  // working buffers kept between calls, or null
+  // The census image and the disparity are the same size, and the census is
+  // freed before painting: the disparity takes its block (one block of fresh
+  // pages a call instead of two). Without kept buffers the block passes
+  // through a pool of its own, which lives on in the disparity's allocator
+  // and unmaps the block when the caller frees the disparity.
+  const std::shared_ptr<BlockPool> handoff = ws_ ? ws_->pool : std::make_shared<BlockPool>(1);
   // Room for about as many segment records as the last call had (an eighth more).
   auto reserve = [&](const std::atomic<std::size_t>* last) {
     const std::size_t n = last ? last->load(std::memory_order_relaxed) : 0;
@@ -312,7 +318,7 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
       }
   };
   if (stream_right && o.threads >= 2 && o.selection.passes > 0)
-    right_census = std::make_unique<CensusImage32>(right, NamedCensus(o.selection.pattern), 16, pool);
+    right_census = std::make_unique<CensusImage32>(right, NamedCensus(o.selection.pattern), 16, handoff.get());
   // A view segmented as a stream: its runs on the sampled rows and its
   // adjacency are collected as each segment closes, and per_segment keeps
   // what else the caller needs of it; no Segment is kept.
@@ -479,7 +485,8 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
     pso.max_disparity = std::isfinite(o.max_disparity) ? o.max_disparity : 1e30;
     PlaneSelectorStats pss;
     if (!right_census)  // (here rather than in SelectPlanes: its block comes from the pool)
-      right_census = std::make_unique<CensusImage32>(right, NamedCensus(o.selection.pattern), 8 * o.threads, pool);
+      right_census = std::make_unique<CensusImage32>(right, NamedCensus(o.selection.pattern), 8 * o.threads,
+                                                     handoff.get());
     SelectPlanes(left, right, left_spans, lg, graph, up.reliable, pso, &fill.planes, &pss, o.threads,
                  right_census.get());
     right_census.reset();  // before painting allocates the output
@@ -495,9 +502,8 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   RasterOptions ro;
   ro.min_disparity = o.min_disparity;
   ro.max_disparity = o.max_disparity;
-  // With a pool the output takes the census image's block, just given back
-  // (the same size); the image holds the pool, and its block returns there.
-  if (ws_ && result.disparity.empty()) result.disparity = DisparityImage(PageAllocator<float>(ws_->pool));
+  // The census image's block, just given back (above).
+  if (result.disparity.empty()) result.disparity = DisparityImage(PageAllocator<float>(handoff));
   PaintDisparity(left_spans, seg_planes, width, height, ro, o.threads, &result.disparity);
   if (o.keep_confidence) {
     std::vector<float> conf(nl, 0.0f);
