@@ -22,6 +22,21 @@ int main() {
   options.max_disparity = s.ndisp;
   const segstereo::MatchResult r = segstereo::StereoMatcher(options).Compute(s.left.view(), s.right.view());
   const segstereo::EvalResult m = segstereo::Evaluate(r.disparity.view(), s.gt.view(), s.nonocc.view());
+  // The video loop of the README: one matcher that keeps its buffers, one result painted in place.
+  const segstereo::StereoMatcher matcher(options, /*keep_buffers=*/true);
+  segstereo::MatchResult frame;
+  for (int k = 0; k < 2; ++k) matcher.Compute(s.left.view(), s.right.view(), &frame);
+  if (!(frame.planes.size() == r.planes.size() && frame.disparity.size() == r.disparity.size())) {
+    std::cerr << "the video loop gave another result\n";
+    return 1;
+  }
+  for (std::size_t i = 0; i < r.disparity.size(); ++i) {
+    const float a = r.disparity.data()[i], b = frame.disparity.data()[i];
+    if (!(a == b || (a != a && b != b) || (a > 1e30f && b > 1e30f))) {
+      std::cerr << "the video loop's disparity differs at " << i << "\n";
+      return 1;
+    }
+  }
   std::cout << "consumer ok: " << s.left.view().Describe() << ", bad2.0 " << m.bad2_0 << " %\n";
   return m.bad2_0 < 20.0 ? 0 : 1;
 }
