@@ -14,6 +14,7 @@
 
 #include "segstereo/census.hpp"
 #include "segstereo/errors.hpp"
+#include "segstereo/page_allocator.hpp"
 #include "parallel.hpp"
 
 namespace segstereo {
@@ -45,6 +46,9 @@ struct Sample {
   std::int32_t x, y;
   std::uint32_t census;  // the left view's census at (x, y)
 };
+
+template <class T>
+using PageVector = std::vector<T, PageAllocator<T>>;
 
 }  // namespace
 
@@ -107,7 +111,9 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
         std::min<std::int64_t>(std::clamp<std::int64_t>(want, o.samples, std::max(o.samples, o.max_samples)), area);
     first[i + 1] = first[i] + static_cast<std::size_t>(std::max<std::int64_t>(m, 0));
   }
-  std::vector<Sample> samples(first[n]);
+  // (Mapped blocks, page_allocator.hpp: freed, they leave the process before
+  // painting allocates the disparity instead of staying in malloc's heap.)
+  PageVector<Sample> samples(first[n]);
   std::vector<std::size_t> made(n, 0);  // samples actually placed (fewer if the spans miss pixels)
   constexpr std::size_t kUnitsPerTask = 64;
   run((n + kUnitsPerTask - 1) / kUnitsPerTask, [&](std::size_t task, int) {
@@ -171,14 +177,16 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
 
   // The right view's census everywhere (candidates read it at any x - d;
   // the caller's, if it computed bands ahead); the left view's only at the
-  // samples. Both in bands of rows, as tasks.
+  // samples. Both in bands of rows, as tasks: the samples' first, so that
+  // their row order is freed before the right census is complete (the
+  // selection's peak memory).
   std::unique_ptr<CensusImage32> own_census;
   if (!right_census) {
     own_census = std::make_unique<CensusImage32>(right, pattern, 8 * workers);
     right_census = own_census.get();
   }
   std::vector<std::size_t> row_begin(static_cast<std::size_t>(left.height) + 1, 0);
-  std::vector<std::size_t> order(samples.size());
+  PageVector<std::size_t> order(samples.size());
   {  // Samples by row (counting sort).
     for (const Sample& sm : samples) ++row_begin[static_cast<std::size_t>(sm.y) + 1];
     for (std::size_t y = 0; y < static_cast<std::size_t>(left.height); ++y) row_begin[y + 1] += row_begin[y];
@@ -188,15 +196,8 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
   const CensusSampler sampler(pattern);
   const int bands = std::min(left.height, 8 * workers);
   auto band = [&](int b) { return static_cast<int>(static_cast<std::int64_t>(left.height) * b / bands); };
-  // Tasks 2b: a band of the right census (whichever is next; none left when
-  // other threads computed them ahead); tasks 2b + 1: band b of the samples.
-  const int census_tasks = right_census->bands() - right_census->bands_done();
-  run(static_cast<std::size_t>(std::max(bands, census_tasks) * 2), [&](std::size_t task, int) {
-    const int b = static_cast<int>(task / 2), y0 = band(std::min(b, bands)), y1 = band(std::min(b + 1, bands));
-    if (task % 2 == 0) {
-      right_census->ComputeNext();
-      return;
-    }
+  run(static_cast<std::size_t>(bands), [&](std::size_t task, int) {
+    const int b = static_cast<int>(task), y0 = band(b), y1 = band(b + 1);
     if (y0 >= y1) return;
     // With a vectorised single-pixel census (dense windows) every sample is
     // taken on its own (a tenth of the pixels); otherwise a row's census in
@@ -224,6 +225,10 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       }
     }
   });
+  PageVector<std::size_t>().swap(order);
+  // Then the bands of the right census no thread has computed ahead.
+  const int census_tasks = right_census->bands() - right_census->bands_done();
+  run(static_cast<std::size_t>(std::max(census_tasks, 0)), [&](std::size_t, int) { right_census->ComputeNext(); });
   right_census->Finish();  // bands other threads still compute, if any
   const std::uint32_t* const census_words = right_census->data();
   const double outside = o.outside_cost * bits;
