@@ -271,16 +271,32 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     const std::uint32_t* row = census_words + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
     return (kOne - f) * __builtin_popcount(s.census ^ row[x0]) + f * __builtin_popcount(s.census ^ row[x1]);
   };
-  auto cost = [&](std::size_t i, const Plane& p, std::int64_t* evaluations) {
+  // Two passes: the samples' fixed-point disparities first, each with a
+  // prefetch of the census word it will read, then the terms. The census
+  // reads are at random (the image is 23 MB at 6 MP); issued together they
+  // overlap instead of stalling one after another.
+  auto cost = [&](std::size_t i, const Plane& p, std::int64_t* evaluations, std::vector<std::int32_t>* buf) {
+    const std::size_t b = first[i], m = first[i + 1] - b;
+    buf->resize(m);
+    std::int32_t* const dd = buf->data();
+    for (std::size_t k = 0; k < m; ++k) {
+      const Sample& s = samples[b + k];
+      const std::int64_t D = to_fixed(p(s.x, s.y));
+      dd[k] = static_cast<std::int32_t>(D);
+#if defined(__GNUC__) || defined(__clang__)
+      const std::int64_t xr = s.x - (std::clamp(D, dmin, dmax) >> kFracBits);
+      if (xr >= 0 && xr < w)
+        __builtin_prefetch(census_words + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(xr));
+#endif
+    }
     std::int64_t sum = 0, out = 0;
-    for (std::size_t k = first[i]; k < first[i + 1]; ++k) {
-      const Sample& s = samples[k];
-      const std::int64_t t = term(s, to_fixed(p(s.x, s.y)));
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::int64_t t = term(samples[b + k], dd[k]);
       if (t < 0) ++out;
       else sum += t;
     }
     ++*evaluations;
-    return finish(sum, out, first[i + 1] - first[i]);
+    return finish(sum, out, m);
   };
 
   // The local search perturbs one plane many times. Its state per sample is
@@ -301,6 +317,7 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     std::vector<std::int32_t> base;  // integer disparity at the window's centre per sample
     std::vector<std::int8_t> h;      // kSpan Hamming distances per sample; -1: outside the right view
     std::vector<std::int32_t> tx, ty;  // the slope moves' offsets per sample at the current step
+    std::vector<std::int32_t> cd;      // cost's fixed-point disparities
     std::int64_t evaluations = 0;
   };
   const bool cached = o.wavefronts;
@@ -312,12 +329,28 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     sc->tx.resize(m);
     sc->ty.resize(m);
     if (cached) sc->h.resize(m * kSpan);
+    // Two passes, as in cost: the window's census words prefetched first.
     for (std::size_t k = 0; k < m; ++k) {
       const Sample& s = samples[first[i] + k];
       sc->d[k] = static_cast<std::int32_t>(to_fixed(p(s.x, s.y)));
       if (!cached) continue;
       const std::int32_t b = std::clamp(sc->d[k], dmin32, dmax32) >> kFracBits;
       sc->base[k] = b;
+#if defined(__GNUC__) || defined(__clang__)
+      // The window's words x - b + kLocal down to x - b - kLocal - 1 (its two ends; inside the row).
+      const std::int64_t hi = std::min<std::int64_t>(w - 1, static_cast<std::int64_t>(s.x) - b + kLocal);
+      const std::int64_t lo = std::max<std::int64_t>(0, static_cast<std::int64_t>(s.x) - b - kLocal - 1);
+      if (lo <= hi) {
+        const std::uint32_t* row = census_words + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
+        __builtin_prefetch(row + lo);
+        __builtin_prefetch(row + hi);
+      }
+#endif
+    }
+    if (!cached) return;
+    for (std::size_t k = 0; k < m; ++k) {
+      const Sample& s = samples[first[i] + k];
+      const std::int32_t b = sc->base[k];
       const std::uint32_t* row = census_words + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
       for (int j = 0; j < kSpan; ++j) {
         const std::int64_t xr = s.x - (static_cast<std::int64_t>(b) - kLocal + j);
@@ -417,8 +450,9 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
   std::vector<double> own(n, 0);
   run((n + kUnitsPerTask - 1) / kUnitsPerTask, [&](std::size_t task, int) {
     std::int64_t e = 0;  // counted below
+    std::vector<std::int32_t> buf;
     for (std::size_t i = task * kUnitsPerTask; i < std::min(n, (task + 1) * kUnitsPerTask); ++i)
-      own[i] = pl[i].valid ? cost(i, pl[i], &e) : 1e30;
+      own[i] = pl[i].valid ? cost(i, pl[i], &e, &buf) : 1e30;
   });
   for (std::size_t i = 0; i < n; ++i) st.evaluations += pl[i].valid ? 1 : 0;
   std::vector<char> changed(n, 0);
@@ -439,7 +473,7 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       const Plane& q = pl[static_cast<std::size_t>(nb)];
       if (!q.valid) return;
       if (pl[i].valid && q.a == pl[i].a && q.b == pl[i].b && q.c == pl[i].c) return;
-      const double c = cost(i, q, &sc->evaluations);
+      const double c = cost(i, q, &sc->evaluations, &sc->cd);
       if (c < limit) {
         limit = c;
         best_nb = nb;
