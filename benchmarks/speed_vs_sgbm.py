@@ -9,7 +9,11 @@ in turn, input by input, and the whole is repeated `--rounds` times: this
 host's speed drifts over seconds to minutes, so each round's ratio compares
 processes measured seconds apart. Times: the median over all calls; speed-up:
 the median of the rounds' ratios (their range in brackets); peak: the first
-call of each round's process, median over the rounds. Prints a Markdown
+call of each round's process (the only call measured after malloc_trim; the later
+calls are timed as an application makes them, without returning the heap to
+the system before each; `--trim-every-call` trims before every call, the
+protocol before 2026-12-16's fourth session), median over the rounds.
+Prints a Markdown
 table (docs/MATCHER.md). With `--reuse`, segstereo runs through one
 `segstereo.Matcher` per process, which keeps its working buffers between
 calls (video use; the peak is still the first call's, when nothing is kept).
@@ -44,14 +48,24 @@ else:
     left, right, ndisp = base.left, base.right, base.ndisp
 out = []
 matcher = ss.Matcher(ndisp=ndisp, threads=spec["threads"]) if spec.get("reuse") else None
+if spec["method"] == "sgbm":
+    call = lambda: ss.baselines.sgbm(left, right, int(ndisp))
+elif matcher is not None:  # its first call maps the buffers, as match does on every call
+    call = lambda: matcher.match(left, right)
+else:
+    call = lambda: ss.match(left, right, ndisp=ndisp, threads=spec["threads"])
 for k in range(spec["repeats"]):
-    if spec["method"] == "sgbm":
-        m = profiling.measure(ss.baselines.sgbm, left, right, int(ndisp))
-    elif matcher is not None:  # its first call maps the buffers, as match does on every call
-        m = profiling.measure(matcher.match, left, right)
+    if k == 0 or spec.get("trim_every_call"):
+        # The peak: malloc_trim first (profiling.measure), so that memory
+        # freed before the call does not hide what the call needs.
+        m = profiling.measure(call)
+        out.append({"seconds": m.seconds, "peak_mb": m.peak_increase_mb})
     else:
-        m = profiling.measure(ss.match, left, right, ndisp=ndisp, threads=spec["threads"])
-    out.append({"seconds": m.seconds, "peak_mb": m.peak_increase_mb})
+        # Later calls are timed as an application runs them: without
+        # returning the heap to the system in between.
+        t = time.perf_counter()
+        call()
+        out.append({"seconds": time.perf_counter() - t, "peak_mb": None})
 print(json.dumps({"runs": out, "width": int(left.shape[1]), "height": int(left.shape[0]), "ndisp": int(ndisp)}))
 """
 
@@ -72,6 +86,8 @@ def main(argv=None) -> int:
     p.add_argument("--rounds", type=int, default=3, help="times every (input, method) process is run, in turn")
     p.add_argument("--reuse", action="store_true", help="segstereo through one Matcher per process (buffers kept)")
     p.add_argument("--inputs", nargs="+", help="only these inputs (names as in the table)")
+    p.add_argument("--trim-every-call", action="store_true",
+                   help="malloc_trim before every call, not only the first (the older protocol)")
     args = p.parse_args(argv)
     if args.repeats < 1 or args.rounds < 1:
         p.error("--repeats and --rounds must be >= 1")
@@ -94,7 +110,8 @@ def main(argv=None) -> int:
         for name, spec in inputs:
             for method, threads in methods:
                 res[name][(method, threads)].append(
-                    measure(dict(spec, method=method, threads=threads, repeats=args.repeats, reuse=args.reuse)))
+                    measure(dict(spec, method=method, threads=threads, repeats=args.repeats, reuse=args.reuse,
+                                 trim_every_call=args.trim_every_call)))
     print("| input | size | ndisp | SGBM 1 thread [s] | segstereo 1 thread [s] | segstereo 2 threads [s] | "
           "speed-up 1 thread | speed-up 2 threads | SGBM peak [MB] | segstereo peak 1 / 2 threads [MB] | "
           "memory ratio (1 / 2 threads) |")
