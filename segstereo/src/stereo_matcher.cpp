@@ -502,8 +502,10 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   RasterOptions ro;
   ro.min_disparity = o.min_disparity;
   ro.max_disparity = o.max_disparity;
-  // The census image's block, just given back (above).
+  // The census image's block, just given back (above); painting into the
+  // caller's image instead, a call that keeps nothing unmaps it now.
   if (result.disparity.empty()) result.disparity = DisparityImage(PageAllocator<float>(handoff));
+  else if (!ws_) handoff->Clear();
   PaintDisparity(left_spans, seg_planes, width, height, ro, o.threads, &result.disparity);
   if (o.keep_confidence) {
     std::vector<float> conf(nl, 0.0f);
