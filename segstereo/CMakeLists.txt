@@ -48,6 +48,13 @@ if(SEGSTEREO_NATIVE)
 elseif(SEGSTEREO_X86_LEVEL)
   target_compile_options(segstereo PRIVATE -march=${SEGSTEREO_X86_LEVEL})
 endif()
+# The instruction set is the library's own (PRIVATE), but its public structs
+# hold fixed-size Eigen matrices (calibration), whose alignment Eigen raises
+# to 32 or 64 bytes under AVX: a -march=native library and code built
+# without it (the bindings, the tests, a user's program) would disagree on
+# their layout (the KITTI calibration came back corrupted in the bindings
+# of such a build). Eigen's alignment is pinned to 16 bytes for everyone.
+target_compile_definitions(segstereo PUBLIC EIGEN_MAX_STATIC_ALIGN_BYTES=16 EIGEN_MAX_ALIGN_BYTES=16)
 # OpenCV only appears in the implementation (image codecs, the SGBM baseline);
 # the public headers use segstereo's own Image types.
 target_link_libraries(segstereo
