@@ -260,10 +260,15 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   // through a pool of its own, which lives on in the disparity's allocator
   // and unmaps the block when the caller frees the disparity.
   const std::shared_ptr<BlockPool> handoff = ws_ ? ws_->pool : std::make_shared<BlockPool>(1);
-  // Room for about as many segment records as the last call had (an eighth more).
-  auto reserve = [&](const std::atomic<std::size_t>* last) {
-    const std::size_t n = last ? last->load(std::memory_order_relaxed) : 0;
+  // Segment records of a streamed view: room for about as many as the last
+  // call had (an eighth more), and this call's count for the next.
+  using Count = std::atomic<std::size_t> Workspace::*;
+  auto reserve = [&](Count last) -> std::size_t {
+    const std::size_t n = ws_ ? (ws_.get()->*last).load(std::memory_order_relaxed) : 0;
     return n + n / 8;
+  };
+  auto remember = [&](Count last, std::size_t n) {
+    if (ws_) (ws_.get()->*last).store(n, std::memory_order_relaxed);
   };
 
   // 1. Segment both views (in parallel).
@@ -346,7 +351,7 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
           // Mapped pages grown in place (mapped_array.hpp): a doubling
           // vector's left-behind blocks raised the peak RSS.
           {
-            detail::MappedArray<SegmentDescriptor> descriptors(pool, reserve(ws_ ? &ws_->left_descriptors : nullptr));
+            detail::MappedArray<SegmentDescriptor> descriptors(pool, reserve(&Workspace::left_descriptors));
             std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
             try {
               stream_view(left, so_left, &lrows, &adjacency, [&](const Segment& s) {
@@ -359,7 +364,7 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
             }
             left_rows_ready.set_value();  // lrows is the right side's now (below)
             seg_ms[0] = Ms(a0, Clock::now());
-            if (ws_) ws_->left_descriptors.store(descriptors.size(), std::memory_order_relaxed);
+            remember(&Workspace::left_descriptors, descriptors.size());
             lg = GroupSmallSegments(descriptors.data(), descriptors.size(), std::move(adjacency), group_area,
                                     /*describe=*/true, pool);
           }  // the descriptors are freed before the census below
@@ -383,12 +388,12 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
         if (stream_right) {
           const auto b1 = [&] {  // the summaries are freed before the census below
             // Mapped pages grown in place, as the left view's descriptors.
-            detail::MappedArray<SegmentSummary> summaries(pool, reserve(ws_ ? &ws_->right_summaries : nullptr));
+            detail::MappedArray<SegmentSummary> summaries(pool, reserve(&Workspace::right_summaries));
             std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
             stream_view(right, so_right, &rrows, &adjacency,
                         [&](const Segment& s) { summaries.push_back(Summarise(s)); });
             right_segments = static_cast<std::int64_t>(summaries.size());
-            if (ws_) ws_->right_summaries.store(summaries.size(), std::memory_order_relaxed);
+            remember(&Workspace::right_summaries, summaries.size());
             const auto t = Clock::now();
             FinishSampledRows(right, iscale, false, &rrows);
             RelabelRuns(GroupMembership(summaries.data(), summaries.size(), std::move(adjacency), group_area, pool),

@@ -32,15 +32,6 @@ constexpr std::size_t kPageBlockBytes = std::size_t{2} << 20;  // and larger: ma
 void* AllocatePages(std::size_t bytes);
 void FreePages(void* p, std::size_t bytes);
 
-inline void* AllocateBlock(std::size_t bytes) {
-  return bytes >= kPageBlockBytes ? AllocatePages(bytes) : ::operator new(bytes);
-}
-inline void FreeBlock(void* p, std::size_t bytes) {
-  if (!p) return;
-  if (bytes >= kPageBlockBytes) FreePages(p, bytes);
-  else ::operator delete(p);
-}
-
 }  // namespace detail
 
 // Mapped blocks kept between frames: a block given back stays mapped (its
@@ -82,6 +73,22 @@ class BlockPool {
   std::size_t reused_ = 0;
 };
 
+namespace detail {
+
+// The policy above, from `pool` when there is one (PageAllocator, PageArray).
+inline void* AllocateBlock(std::size_t bytes, BlockPool* pool) {
+  if (pool) return pool->Take(bytes);
+  return bytes >= kPageBlockBytes ? AllocatePages(bytes) : ::operator new(bytes);
+}
+inline void FreeBlock(void* p, std::size_t bytes, BlockPool* pool) noexcept {
+  if (pool) pool->Give(p, bytes);
+  else if (!p) return;
+  else if (bytes >= kPageBlockBytes) FreePages(p, bytes);
+  else ::operator delete(p);
+}
+
+}  // namespace detail
+
 // A std allocator with the policy above (Image<T>'s storage). With a pool,
 // large blocks come from and go back to it. Given a shared_ptr it keeps the
 // pool alive (an image handed to the caller can outlive the matcher whose
@@ -100,12 +107,9 @@ struct PageAllocator {
   PageAllocator(const PageAllocator<U>& o) noexcept : pool_(o.shared_pool()) {}
   T* allocate(std::size_t n) {
     if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_alloc();
-    return static_cast<T*>(pool_ ? pool_->Take(n * sizeof(T)) : detail::AllocateBlock(n * sizeof(T)));
+    return static_cast<T*>(detail::AllocateBlock(n * sizeof(T), pool_.get()));
   }
-  void deallocate(T* p, std::size_t n) noexcept {
-    if (pool_) pool_->Give(p, n * sizeof(T));
-    else detail::FreeBlock(p, n * sizeof(T));
-  }
+  void deallocate(T* p, std::size_t n) noexcept { detail::FreeBlock(p, n * sizeof(T), pool_.get()); }
   BlockPool* pool() const noexcept { return pool_.get(); }
   const std::shared_ptr<BlockPool>& shared_pool() const noexcept { return pool_; }
   template <class U>
@@ -127,7 +131,7 @@ class PageArray {
   PageArray() = default;
   explicit PageArray(std::size_t n, BlockPool* pool = nullptr) : n_(n), pool_(pool) {
     if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_alloc();
-    p_ = static_cast<T*>(pool ? pool->Take(n * sizeof(T)) : detail::AllocateBlock(n * sizeof(T)));
+    p_ = static_cast<T*>(detail::AllocateBlock(n * sizeof(T), pool));
   }
   PageArray(const PageArray&) = delete;
   PageArray& operator=(const PageArray&) = delete;
@@ -151,10 +155,7 @@ class PageArray {
   std::size_t size() const { return n_; }
 
  private:
-  void Free() noexcept {
-    if (pool_) pool_->Give(p_, n_ * sizeof(T));
-    else detail::FreeBlock(p_, n_ * sizeof(T));
-  }
+  void Free() noexcept { detail::FreeBlock(p_, n_ * sizeof(T), pool_); }
   T* p_ = nullptr;
   std::size_t n_ = 0;
   BlockPool* pool_ = nullptr;
