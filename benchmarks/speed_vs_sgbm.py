@@ -17,7 +17,9 @@ Prints a Markdown
 table (docs/MATCHER.md). With `--reuse`, segstereo runs through one
 `segstereo.Matcher` per process, which keeps its working buffers between
 calls (video use; the peak is still the first call's, when nothing is kept).
-`--inputs` picks inputs by name (e.g. --inputs "real 2xH").
+`--inputs` picks inputs by name (e.g. --inputs "real 2xH"). `--presets accurate
+fast` measures segstereo with each named preset (segstereo.matching.PRESETS),
+one table row per input and preset, against the same SGBM processes.
 
     PYTHONPATH=build/dev/python python3 benchmarks/speed_vs_sgbm.py --rounds 3 --repeats 3
 """
@@ -47,13 +49,14 @@ else:
         base = ss.resize_scene(base, 2 * base.left.shape[1], 2 * base.left.shape[0])
     left, right, ndisp = base.left, base.right, base.ndisp
 out = []
-matcher = ss.Matcher(ndisp=ndisp, threads=spec["threads"]) if spec.get("reuse") else None
+preset = spec.get("preset", "accurate")
+matcher = ss.Matcher(ndisp=ndisp, threads=spec["threads"], preset=preset) if spec.get("reuse") else None
 if spec["method"] == "sgbm":
     call = lambda: ss.baselines.sgbm(left, right, int(ndisp))
 elif matcher is not None:  # its first call maps the buffers, as match does on every call
     call = lambda: matcher.match(left, right)
 else:
-    call = lambda: ss.match(left, right, ndisp=ndisp, threads=spec["threads"])
+    call = lambda: ss.match(left, right, ndisp=ndisp, threads=spec["threads"], preset=preset)
 for k in range(spec["repeats"]):
     if k == 0 or spec.get("trim_every_call"):
         # The peak: malloc_trim first (profiling.measure), so that memory
@@ -68,6 +71,12 @@ for k in range(spec["repeats"]):
         out.append({"seconds": time.perf_counter() - t, "peak_mb": None})
 print(json.dumps({"runs": out, "width": int(left.shape[1]), "height": int(left.shape[0]), "ndisp": int(ndisp)}))
 """
+
+
+def ss_presets():
+    import segstereo.matching  # here, not at the top: the children import it themselves
+
+    return segstereo.matching.PRESETS
 
 
 def measure(spec):
@@ -86,6 +95,8 @@ def main(argv=None) -> int:
     p.add_argument("--rounds", type=int, default=3, help="times every (input, method) process is run, in turn")
     p.add_argument("--reuse", action="store_true", help="segstereo through one Matcher per process (buffers kept)")
     p.add_argument("--inputs", nargs="+", help="only these inputs (names as in the table)")
+    p.add_argument("--presets", nargs="+", default=["accurate"],
+                   help="segstereo presets to measure (accurate, fast); one row per input and preset")
     p.add_argument("--trim-every-call", action="store_true",
                    help="malloc_trim before every call, not only the first (the older protocol)")
     args = p.parse_args(argv)
@@ -104,23 +115,28 @@ def main(argv=None) -> int:
         if unknown:
             p.error(f"unknown inputs {sorted(unknown)}; known: {[name for name, _ in inputs]}")
         inputs = [(name, spec) for name, spec in inputs if name in args.inputs]
-    methods = (("sgbm", 1), ("segstereo", 1), ("segstereo", 2))
+    unknown = set(args.presets) - set(ss_presets())
+    if unknown:
+        p.error(f"unknown presets {sorted(unknown)}; known: {list(ss_presets())}")
+    sg = ("sgbm", 1, None)
+    methods = [sg] + [("segstereo", t, pr) for pr in args.presets for t in (1, 2)]
     res = {name: {m: [] for m in methods} for name, _ in inputs}  # per round: the child's result
     for _ in range(args.rounds):
         for name, spec in inputs:
-            for method, threads in methods:
-                res[name][(method, threads)].append(
+            for m in methods:
+                method, threads, preset = m
+                res[name][m].append(
                     measure(dict(spec, method=method, threads=threads, repeats=args.repeats, reuse=args.reuse,
-                                 trim_every_call=args.trim_every_call)))
-    print("| input | size | ndisp | SGBM 1 thread [s] | segstereo 1 thread [s] | segstereo 2 threads [s] | "
+                                 trim_every_call=args.trim_every_call, preset=preset or "accurate")))
+    print("| input | size | ndisp | preset | SGBM 1 thread [s] | segstereo 1 thread [s] | segstereo 2 threads [s] | "
           "speed-up 1 thread | speed-up 2 threads | SGBM peak [MB] | segstereo peak 1 / 2 threads [MB] | "
           "memory ratio (1 / 2 threads) |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    sg = ("sgbm", 1)
-    for name, _ in inputs:
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for (name, _), preset in [(i, pr) for i in inputs for pr in args.presets]:
         rounds = res[name]
-        med = {m: statistics.median(x["seconds"] for r in rounds[m] for x in r["runs"]) for m in methods}
-        peak = {m: statistics.median(r["runs"][0]["peak_mb"] for r in rounds[m]) for m in methods}
+        one, two = ("segstereo", 1, preset), ("segstereo", 2, preset)
+        med = {m: statistics.median(x["seconds"] for r in rounds[m] for x in r["runs"]) for m in (sg, one, two)}
+        peak = {m: statistics.median(r["runs"][0]["peak_mb"] for r in rounds[m]) for m in (sg, one, two)}
 
         def speedup(m):
             ratios = [statistics.median(x["seconds"] for x in a["runs"]) / statistics.median(x["seconds"] for x in b["runs"])
@@ -128,11 +144,10 @@ def main(argv=None) -> int:
             return f"{statistics.median(ratios):.1f}x ({min(ratios):.1f}-{max(ratios):.1f})"
 
         r0 = rounds[sg][0]
-        print(f"| {name} | {r0['width']}x{r0['height']} | {r0['ndisp']} | {med[sg]:.3f} | "
-              f"{med[('segstereo', 1)]:.3f} | {med[('segstereo', 2)]:.3f} | "
-              f"{speedup(('segstereo', 1))} | {speedup(('segstereo', 2))} | "
-              f"{peak[sg]:.0f} | {peak[('segstereo', 1)]:.0f} / {peak[('segstereo', 2)]:.0f} | "
-              f"{peak[('segstereo', 1)] / peak[sg]:.2f} / {peak[('segstereo', 2)] / peak[sg]:.2f} |",
+        print(f"| {name} | {r0['width']}x{r0['height']} | {r0['ndisp']} | {preset} | {med[sg]:.3f} | "
+              f"{med[one]:.3f} | {med[two]:.3f} | {speedup(one)} | {speedup(two)} | "
+              f"{peak[sg]:.0f} | {peak[one]:.0f} / {peak[two]:.0f} | "
+              f"{peak[one] / peak[sg]:.2f} / {peak[two] / peak[sg]:.2f} |",
               flush=True)
     return 0
 

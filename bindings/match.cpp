@@ -203,6 +203,9 @@ void BindMatch(py::module_& m) {
       .def_readwrite("keep_labels", &MatcherOptions::keep_labels)
       .def_readwrite("keep_confidence", &MatcherOptions::keep_confidence)
       .def("check", &MatcherOptions::Check);
+  m.def(
+      "preset_options", [](const std::string& name) { return PresetMatcherOptions(ParseMatcherPreset(name)); },
+      py::arg("name"), "MatcherOptions of a named preset, 'accurate' or 'fast' (stereo_matcher.hpp).");
 
   m.def(
       "refine_disparity",

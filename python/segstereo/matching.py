@@ -38,13 +38,29 @@ def option_names() -> list[str]:
     return sorted(_INDEX)
 
 
-def make_options(ndisp: float | None = None, min_disparity: float = 0.0, **options: Any) -> "_core.MatcherOptions":
+# Named starting points for the options (stereo_matcher.hpp, MatcherPreset;
+# docs/MATCHER.md, "Presets"): "accurate" is MatcherOptions() as it is,
+# "fast" segments both views in grey (colour=False).
+PRESETS = ("accurate", "fast")
+
+
+def preset_options(preset: str = "accurate") -> "_core.MatcherOptions":
+    """MatcherOptions of a named preset (PRESETS); ValueError for other names."""
+    if not isinstance(preset, str):
+        raise TypeError(f"preset must be a string, one of {', '.join(PRESETS)}; got {preset!r}")
+    return _core.preset_options(preset)
+
+
+def make_options(ndisp: float | None = None, min_disparity: float = 0.0, preset: str = "accurate",
+                 **options: Any) -> "_core.MatcherOptions":
     """Builds MatcherOptions from flat keyword names (see option_names()).
 
     ndisp, if given, bounds the search to [min_disparity, min_disparity + ndisp].
-    Unknown names raise TypeError; bad values raise ValueError.
+    preset: the starting point ("accurate", the default, or "fast"); the
+    keyword options given override it. Unknown names raise TypeError; bad
+    values raise ValueError.
     """
-    opts = _core.MatcherOptions()
+    opts = preset_options(preset)
     if not isinstance(min_disparity, (int, float)) or not math.isfinite(min_disparity):
         raise ValueError(f"min_disparity must be a finite number, got {min_disparity!r}")
     opts.min_disparity = float(min_disparity)
@@ -132,10 +148,11 @@ class Matcher:
     """
 
     def __init__(self, ndisp: float | None = None, min_disparity: float = 0.0, keep_buffers: bool = True,
-                 **options: Any):
+                 preset: str = "accurate", **options: Any):
         if not isinstance(keep_buffers, bool):
             raise TypeError(f"keep_buffers must be a bool, got {keep_buffers!r}")
-        self._m = _core._Matcher(make_options(ndisp=ndisp, min_disparity=min_disparity, **options), keep_buffers)
+        opts = make_options(ndisp=ndisp, min_disparity=min_disparity, preset=preset, **options)
+        self._m = _core._Matcher(opts, keep_buffers)
 
     @property
     def options(self) -> "_core.MatcherOptions":
@@ -158,17 +175,19 @@ class Matcher:
 
 
 def match(left: np.ndarray, right: np.ndarray, ndisp: float | None = None, min_disparity: float = 0.0,
-          **options: Any) -> MatchResult:
+          preset: str = "accurate", **options: Any) -> MatchResult:
     """Dense disparity of a rectified pair by segment matching.
 
     left, right: numpy (H, W) or (H, W, C), uint8 or uint16, C in {1, 3, 4},
     same shape; non-contiguous views are fine. ndisp: optional pixel bound on
     the disparity range (e.g. calib.txt's ndisp); the search is otherwise
-    bounded in segments (option `candidates`). Other keyword options are
-    MatcherOptions fields by name (segstereo.matching.option_names()).
-    Releases the GIL while it runs.
+    bounded in segments (option `candidates`). preset: "accurate" (default)
+    or "fast" (grey segmentation: 1.2-1.7x faster at 6 MP, less accurate;
+    docs/MATCHER.md, "Presets"). Other keyword options are MatcherOptions
+    fields by name (segstereo.matching.option_names()) and override the
+    preset. Releases the GIL while it runs.
     """
-    opts = make_options(ndisp=ndisp, min_disparity=min_disparity, **options)
+    opts = make_options(ndisp=ndisp, min_disparity=min_disparity, preset=preset, **options)
     return _result(_core._match(left, right, opts))
 
 
@@ -182,6 +201,7 @@ def _registry_defaults() -> dict[str, Any]:
             continue  # the scene's ndisp bounds the search
         value = getattr(base if group is None else getattr(base, group), name)
         out[name] = value.name if name == "correspondence" else value
+    out["preset"] = "accurate"
     return out
 
 
@@ -190,11 +210,20 @@ def _segstereo_method(scene, **options: Any) -> MatchResult:
     return match(scene.left, scene.right, ndisp=int(scene.ndisp), min_disparity=0.0, **options)
 
 
+def _segstereo_fast_method(scene, **options: Any) -> MatchResult:
+    options.setdefault("preset", "fast")
+    return _segstereo_method(scene, **options)
+
+
 def _register() -> None:
     from .methods import register_method
 
-    register_method("segstereo", _segstereo_method, options=_registry_defaults(), replace=True,
+    defaults = _registry_defaults()
+    register_method("segstereo", _segstereo_method, options=defaults, replace=True,
                     description="segment-based matcher (segstereo.match)")
+    # Its own name, so that `eval --method segstereo,segstereo-fast,sgbm` puts the presets side by side.
+    register_method("segstereo-fast", _segstereo_fast_method, options=dict(defaults, preset="fast"), replace=True,
+                    description="segment-based matcher, preset 'fast' (grey segmentation; segstereo.match)")
 
 
 _register()

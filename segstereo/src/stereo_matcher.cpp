@@ -28,6 +28,36 @@ SegmenterOptions MatcherSegmenterOptions() {
   return o;
 }
 
+MatcherOptions PresetMatcherOptions(MatcherPreset preset) {
+  MatcherOptions o;
+  switch (preset) {
+    case MatcherPreset::kAccurate:
+      break;
+    case MatcherPreset::kFast:
+      o.segmenter.colour = false;
+      break;
+    default:
+      throw InvalidArgument("PresetMatcherOptions: unknown preset " + std::to_string(static_cast<int>(preset)));
+  }
+  return o;
+}
+
+MatcherPreset ParseMatcherPreset(const std::string& name) {
+  if (name == "accurate") return MatcherPreset::kAccurate;
+  if (name == "fast") return MatcherPreset::kFast;
+  throw InvalidArgument("matcher preset must be 'accurate' or 'fast', got '" + name + "'");
+}
+
+const char* MatcherPresetName(MatcherPreset preset) {
+  switch (preset) {
+    case MatcherPreset::kAccurate:
+      return "accurate";
+    case MatcherPreset::kFast:
+      return "fast";
+  }
+  return "unknown";
+}
+
 void MatcherOptions::Check() const {
   if (!std::isfinite(min_disparity))
     throw InvalidArgument("MatcherOptions.min_disparity must be finite, got " + std::to_string(min_disparity));

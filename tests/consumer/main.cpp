@@ -37,6 +37,15 @@ int main() {
       return 1;
     }
   }
+  // A preset from the installed library: the fast settings segment in grey.
+  segstereo::MatcherOptions fast = segstereo::PresetMatcherOptions(segstereo::ParseMatcherPreset("fast"));
+  fast.max_disparity = s.ndisp;
+  const segstereo::MatchResult f = segstereo::StereoMatcher(fast).Compute(s.left.view(), s.right.view());
+  const segstereo::EvalResult fm = segstereo::Evaluate(f.disparity.view(), s.gt.view(), s.nonocc.view());
+  if (fast.segmenter.colour || !(fm.bad2_0 < 20.0)) {
+    std::cerr << "the fast preset is not grey or failed: bad2.0 " << fm.bad2_0 << " %\n";
+    return 1;
+  }
   std::cout << "consumer ok: " << s.left.view().Describe() << ", bad2.0 " << m.bad2_0 << " %\n";
   return m.bad2_0 < 20.0 ? 0 : 1;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "segstereo/errors.hpp"
@@ -27,8 +28,8 @@ EvalResult Score(const DisparityImage& d, const SynthScene& s) {
   return Evaluate(d.view(), s.gt.view(), s.nonocc.view(), EvalOptions{});
 }
 
-MatcherOptions Options(const SynthScene& s) {
-  MatcherOptions o;
+MatcherOptions Options(const SynthScene& s, MatcherPreset preset = MatcherPreset::kAccurate) {
+  MatcherOptions o = PresetMatcherOptions(preset);
   o.max_disparity = s.ndisp;
   return o;
 }
@@ -37,11 +38,12 @@ MatcherOptions Options(const SynthScene& s) {
 // be under 1 % and no scene may fail badly. (The synthetic textures include
 // periodic stripes and weakly textured patches; a striped object can cost a
 // scene a few percent, see docs/MATCHER.md.)
-void ExpectPlanesRecovered(double max_slant, double slanted_fraction, unsigned first_seed) {
+void ExpectPlanesRecovered(double max_slant, double slanted_fraction, unsigned first_seed,
+                           MatcherPreset preset = MatcherPreset::kAccurate) {
   std::vector<double> bad1;
   for (unsigned k = 0; k < 5; ++k) {
     SynthScene s = Scene(480, 360, first_seed + k, max_slant, slanted_fraction);
-    MatchResult r = StereoMatcher(Options(s)).Compute(s.left.view(), s.right.view());
+    MatchResult r = StereoMatcher(Options(s, preset)).Compute(s.left.view(), s.right.view());
     EvalResult m = Score(r.disparity, s);
     EXPECT_LT(m.invalid, 0.5);
     EXPECT_LT(m.bad1_0, 5.0) << "seed " << first_seed + k;
@@ -54,6 +56,45 @@ void ExpectPlanesRecovered(double max_slant, double slanted_fraction, unsigned f
 TEST(StereoMatcher, RecoversFrontoParallelPlanes) { ExpectPlanesRecovered(0.0, 0.0, 21); }
 
 TEST(StereoMatcher, RecoversSlantedPlanes) { ExpectPlanesRecovered(0.2, 1.0, 21); }
+
+// The fast preset trades accuracy on real scenes; on these it must still recover the planes.
+TEST(StereoMatcher, FastPresetRecoversFrontoParallelPlanes) {
+  ExpectPlanesRecovered(0.0, 0.0, 21, MatcherPreset::kFast);
+}
+
+TEST(StereoMatcher, FastPresetRecoversSlantedPlanes) { ExpectPlanesRecovered(0.2, 1.0, 21, MatcherPreset::kFast); }
+
+TEST(StereoMatcher, PresetsAreNamedStartingPoints) {
+  const MatcherOptions base, accurate = PresetMatcherOptions(MatcherPreset::kAccurate),
+                             fast = PresetMatcherOptions(MatcherPreset::kFast);
+  EXPECT_TRUE(accurate.segmenter.colour);
+  EXPECT_EQ(accurate.segmenter.colour, base.segmenter.colour);
+  EXPECT_FALSE(fast.segmenter.colour);  // the one difference (docs/MATCHER.md, "Presets")
+  EXPECT_EQ(fast.segmenter.run_threshold, base.segmenter.run_threshold);
+  EXPECT_EQ(fast.selection.passes, base.selection.passes);
+  fast.Check();
+  EXPECT_EQ(ParseMatcherPreset("fast"), MatcherPreset::kFast);
+  EXPECT_EQ(ParseMatcherPreset("accurate"), MatcherPreset::kAccurate);
+  EXPECT_STREQ(MatcherPresetName(MatcherPreset::kFast), "fast");
+  EXPECT_STREQ(MatcherPresetName(MatcherPreset::kAccurate), "accurate");
+  try {
+    ParseMatcherPreset("quick");
+    FAIL() << "no error for an unknown preset";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("'accurate' or 'fast'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("quick"), std::string::npos) << e.what();
+  }
+}
+
+// What makes the preset fast: grey runs join what colour keeps apart, so
+// both views have fewer segments for every later stage.
+TEST(StereoMatcher, FastPresetSegmentsFewerSegmentsThanAccurate) {
+  SynthScene s = Scene(480, 360, 16, 0.1, 0.5, 6);
+  MatchResult a = StereoMatcher(Options(s)).Compute(s.left.view(), s.right.view());
+  MatchResult f = StereoMatcher(Options(s, MatcherPreset::kFast)).Compute(s.left.view(), s.right.view());
+  EXPECT_LT(f.stats.left_segments, a.stats.left_segments);
+  EXPECT_LT(f.stats.right_segments, a.stats.right_segments);
+}
 
 Image<std::uint8_t> Mirror(const Image<std::uint8_t>& img) {
   Image<std::uint8_t> out(img.width(), img.height(), img.channels());
@@ -91,15 +132,17 @@ TEST(StereoMatcher, BrightnessOffsetChangesLittle) {
 
 TEST(StereoMatcher, ThreadCountGivesBitIdenticalOutput) {
   SynthScene s = Scene(400, 300, 15, 0.2, 0.5, 6);
-  MatcherOptions o = Options(s);
-  o.threads = 1;
-  MatchResult a = StereoMatcher(o).Compute(s.left.view(), s.right.view());
-  o.threads = 2;
-  MatchResult b = StereoMatcher(o).Compute(s.left.view(), s.right.view());
-  ASSERT_EQ(a.disparity.size(), b.disparity.size());
-  for (std::size_t i = 0; i < a.disparity.size(); ++i) {
-    const float x = a.disparity.data()[i], y = b.disparity.data()[i];
-    ASSERT_TRUE((std::isinf(x) && std::isinf(y)) || x == y) << i;
+  for (const MatcherPreset preset : {MatcherPreset::kAccurate, MatcherPreset::kFast}) {
+    MatcherOptions o = Options(s, preset);
+    o.threads = 1;
+    MatchResult a = StereoMatcher(o).Compute(s.left.view(), s.right.view());
+    o.threads = 2;
+    MatchResult b = StereoMatcher(o).Compute(s.left.view(), s.right.view());
+    ASSERT_EQ(a.disparity.size(), b.disparity.size());
+    for (std::size_t i = 0; i < a.disparity.size(); ++i) {
+      const float x = a.disparity.data()[i], y = b.disparity.data()[i];
+      ASSERT_TRUE((std::isinf(x) && std::isinf(y)) || x == y) << MatcherPresetName(preset) << " " << i;
+    }
   }
 }
 

@@ -65,3 +65,22 @@ def test_matcher_reuse_benchmark_runs_and_checks_equality(tmp_path, capsys):
     rows = [ln for ln in out.splitlines() if ln.startswith(("| 1 |", "| 2 |"))]
     assert len(rows) == 4
     assert sum("Matcher.match (kept buffers)" in ln for ln in rows) == 2
+
+
+def test_speed_benchmark_measures_every_preset_against_one_sgbm(capsys):
+    spec = importlib.util.spec_from_file_location("speed_vs_sgbm", _RUN_ALL.parent / "speed_vs_sgbm.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    args = ["--inputs", "synth 0.35 MP", "--rounds", "1", "--repeats", "1"]
+    assert mod.main(args + ["--presets", "accurate", "fast"]) == 0
+    rows = [ln.split(" | ") for ln in capsys.readouterr().out.splitlines() if ln.startswith("| synth 0.35 MP |")]
+    assert [r[3] for r in rows] == ["accurate", "fast"]
+    assert rows[0][4] == rows[1][4]  # the same SGBM processes for both rows
+    for r in rows:
+        assert float(r[5]) > 0 and float(r[6]) > 0 and r[7].endswith(")")
+    try:
+        mod.main(args + ["--presets", "quick"])
+        raise AssertionError("an unknown preset was accepted")
+    except SystemExit as e:
+        assert e.code == 2
+    assert "unknown presets ['quick']" in capsys.readouterr().err

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import threading
 import time
+import types
 
 import numpy as np
 import pytest
@@ -227,7 +228,7 @@ def test_match_command_writes_pfm_and_png(tmp_path, capsys):
                      "-o", str(out), "--png", str(png), "--calib", str(tmp_path / "scene" / "calib.txt"),
                      "-O", "sampled_rows=100"])
     assert code == 0
-    assert "segstereo match: 200x150" in capsys.readouterr().out
+    assert "segstereo match (accurate): 200x150" in capsys.readouterr().out
     disp = segstereo.read_pfm(str(out))
     assert disp.shape == (150, 200)
     m = segstereo.evaluate(disp, s.gt, s.mask)
@@ -239,6 +240,53 @@ def test_match_command_writes_pfm_and_png(tmp_path, capsys):
                      "-o", str(out), "-O", "bogus=1"]) == 2
     err = capsys.readouterr().err
     assert "bogus" in err and "Traceback" not in err
+
+
+def test_presets_are_starting_points_the_options_override(pair):
+    assert matching.PRESETS == ("accurate", "fast")
+    assert matching.preset_options("accurate").segmenter.colour is True
+    assert matching.preset_options("fast").segmenter.colour is False
+    assert matching.make_options(preset="fast", colour=True).segmenter.colour is True  # options win
+    assert matching.make_options(preset="fast", sampled_rows=17).sampled_rows == 17
+    fast = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, preset="fast")
+    grey = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, colour=False)
+    acc = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp)
+    np.testing.assert_array_equal(fast.disparity, grey.disparity)
+    assert fast.stats["left_segments"] < acc.stats["left_segments"]
+    m = segstereo.Matcher(ndisp=pair.ndisp, preset="fast")
+    assert m.options.segmenter.colour is False
+    np.testing.assert_array_equal(m.match(pair.left, pair.right).disparity, fast.disparity)
+    with pytest.raises(ValueError, match="'accurate' or 'fast'.*'quick'"):
+        segstereo.match(pair.left, pair.right, preset="quick")
+    with pytest.raises(TypeError, match="preset must be a string"):
+        segstereo.Matcher(preset=1)
+
+
+def test_fast_preset_is_a_registered_method(pair):
+    info = methods.method_info("segstereo-fast")
+    assert info.options["preset"] == "fast" and methods.method_info("segstereo").options["preset"] == "accurate"
+    scene = types.SimpleNamespace(left=pair.left, right=pair.right, ndisp=pair.ndisp)  # what a method reads
+    ref = segstereo.match(pair.left, pair.right, ndisp=int(pair.ndisp), preset="fast").disparity
+    np.testing.assert_array_equal(methods.run_method("segstereo-fast", scene).disparity, ref)
+    np.testing.assert_array_equal(methods.run_method("segstereo", scene, {"preset": "fast"}).disparity, ref)
+    acc = methods.run_method("segstereo", scene).disparity
+    assert not np.array_equal(acc, ref)
+
+
+def test_match_command_takes_a_preset(tmp_path, capsys):
+    s = segstereo.synth.scene(200, 150, seed=2)
+    segstereo.synth.write_middlebury(s, tmp_path / "scene")
+    args = ["match", str(tmp_path / "scene" / "im0.png"), str(tmp_path / "scene" / "im1.png"),
+            "-o", str(tmp_path / "d.pfm"), "--calib", str(tmp_path / "scene" / "calib.txt")]
+    assert cli.main(args + ["--preset", "fast"]) == 0
+    assert "segstereo match (fast): 200x150" in capsys.readouterr().out
+    ref = segstereo.match(segstereo.read_image(args[1]), segstereo.read_image(args[2]), ndisp=s.ndisp, preset="fast")
+    np.testing.assert_array_equal(segstereo.read_pfm(str(tmp_path / "d.pfm")), ref.disparity)
+    assert cli.main(args + ["-O", "preset=fast"]) == 0
+    assert "(fast)" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        cli.main(args + ["--preset", "quick"])
+    assert "invalid choice: 'quick'" in capsys.readouterr().err
 
 
 def test_demo_prints_both_methods(capsys):

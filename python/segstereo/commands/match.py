@@ -37,6 +37,9 @@ def register(subparsers) -> None:
                    help="Middlebury calib.txt: its ndisp bounds the search unless --ndisp is given")
     p.add_argument("--range", nargs=2, type=float, metavar=("VMIN", "VMAX"), default=None,
                    help="colour range of --png (default: the search range, else the finite min..max)")
+    p.add_argument("--preset", choices=["accurate", "fast"], default="accurate",
+                   help="starting settings: accurate (default) or fast (grey segmentation, 1.2-1.7x faster at "
+                        "6 MP, less accurate; docs/MATCHER.md); -O options override it")
     p.add_argument("--option", "-O", action="append", default=[], metavar="NAME=VALUE",
                    help="matcher option (repeatable), e.g. -O sampled_rows=480; names: segstereo.matching.option_names()")
     p.set_defaults(func=run)
@@ -65,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
     left = _io.read_image(args.left)
     right = _io.read_image(args.right)
     t0 = time.perf_counter()
+    options.setdefault("preset", args.preset)
     res = match(left, right, ndisp=ndisp, min_disparity=args.min_disparity, **options)
     seconds = time.perf_counter() - t0
     _io.write_pfm(args.output, res.disparity)
@@ -82,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
     h, w = res.disparity.shape
     valid = 100.0 * float(np.isfinite(res.disparity).mean())
     stages = ", ".join(f"{k} {v:.1f}" for k, v in res.timings.items() if k != "total" and v > 0.05)
-    print(f"segstereo match: {w}x{h}, {valid:.1f}% valid, {seconds:.3f} s ({stages} ms); "
+    print(f"segstereo match ({options['preset']}): {w}x{h}, {valid:.1f}% valid, {seconds:.3f} s ({stages} ms); "
           f"{res.stats['left_segments']} segments, {res.stats['left_groups']} groups, "
           f"{res.stats['reliable']} matched; wrote {args.output}" + (f" and {args.png}" if args.png else ""))
     return 0

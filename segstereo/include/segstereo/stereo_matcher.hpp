@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <limits>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "segstereo/image.hpp"
@@ -113,6 +114,20 @@ struct MatcherOptions {
 
   void Check() const;
 };
+
+// Named settings for the speed / accuracy trade (docs/MATCHER.md, "Presets").
+//   kAccurate: MatcherOptions() as it is, the settings chosen for accuracy.
+//   kFast: the same with grey segmentation (segmenter.colour = false): both
+//     views are segmented on one channel instead of three, which makes fewer,
+//     larger segments, so every later stage has less to do as well. 1.2-1.7x
+//     faster at 6 MP and less accurate (mean bad2.0 over the training
+//     scenes 12.6 -> 15.2, SGBM 16.0); docs/MATCHER.md has the measurements.
+// Fields set after the preset override it (the preset is a starting point).
+enum class MatcherPreset { kAccurate, kFast };
+MatcherOptions PresetMatcherOptions(MatcherPreset preset);
+// "accurate" or "fast"; InvalidArgument naming the allowed names otherwise.
+MatcherPreset ParseMatcherPreset(const std::string& name);
+const char* MatcherPresetName(MatcherPreset preset);
 
 struct MatchTimings {  // milliseconds, wall clock
   double segmentation = 0;  // both views (in parallel when threads >= 2)
