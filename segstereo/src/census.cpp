@@ -13,6 +13,7 @@
 #include <tmmintrin.h>
 #endif
 
+#include "grey_rgb.hpp"
 #include "segstereo/errors.hpp"
 
 namespace segstereo {
@@ -74,51 +75,6 @@ CensusPattern NamedCensus(const std::string& name) {
   throw InvalidArgument("unknown census pattern '" + name + "'; allowed: dense5x5, dense7x7, dense9x7, sparse9x7");
 }
 
-namespace {
-
-// Grey of 8-bit RGB pixels [x, x + 16k), 16 at a time (SSSE3 byte shuffles
-// split the interleaved channels); returns where it stopped.
-int GreyRgb8Fast(const std::uint8_t* row, int w, std::uint16_t* o) {
-  int x = 0;
-#if defined(__SSSE3__)
-  // Source byte of each lane from the three 16-byte loads (-1: none).
-  const __m128i r0 = _mm_setr_epi8(0, 3, 6, 9, 12, 15, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
-  const __m128i r1 = _mm_setr_epi8(-1, -1, -1, -1, -1, -1, 2, 5, 8, 11, 14, -1, -1, -1, -1, -1);
-  const __m128i r2 = _mm_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 1, 4, 7, 10, 13);
-  const __m128i g0 = _mm_setr_epi8(1, 4, 7, 10, 13, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
-  const __m128i g1 = _mm_setr_epi8(-1, -1, -1, -1, -1, 0, 3, 6, 9, 12, 15, -1, -1, -1, -1, -1);
-  const __m128i g2 = _mm_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 2, 5, 8, 11, 14);
-  const __m128i b0 = _mm_setr_epi8(2, 5, 8, 11, 14, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
-  const __m128i b1 = _mm_setr_epi8(-1, -1, -1, -1, -1, 1, 4, 7, 10, 13, -1, -1, -1, -1, -1, -1);
-  const __m128i b2 = _mm_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 0, 3, 6, 9, 12, 15);
-  const __m128i zero = _mm_setzero_si128(), two = _mm_set1_epi16(2);
-  for (; x + 16 <= w; x += 16) {
-    const std::uint8_t* p = row + 3 * static_cast<std::ptrdiff_t>(x);
-    const __m128i p0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
-    const __m128i p1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16));
-    const __m128i p2 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 32));
-    const __m128i r = _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(p0, r0), _mm_shuffle_epi8(p1, r1)), _mm_shuffle_epi8(p2, r2));
-    const __m128i g = _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(p0, g0), _mm_shuffle_epi8(p1, g1)), _mm_shuffle_epi8(p2, g2));
-    const __m128i b = _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(p0, b0), _mm_shuffle_epi8(p1, b1)), _mm_shuffle_epi8(p2, b2));
-    auto half = [&](__m128i rr, __m128i gg, __m128i bb) {
-      const __m128i g2x = _mm_slli_epi16(gg, 1);
-      return _mm_srli_epi16(_mm_add_epi16(_mm_add_epi16(rr, g2x), _mm_add_epi16(bb, two)), 2);
-    };
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(o + x),
-                     half(_mm_unpacklo_epi8(r, zero), _mm_unpacklo_epi8(g, zero), _mm_unpacklo_epi8(b, zero)));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(o + x + 8),
-                     half(_mm_unpackhi_epi8(r, zero), _mm_unpackhi_epi8(g, zero), _mm_unpackhi_epi8(b, zero)));
-  }
-#else
-  (void)row;
-  (void)w;
-  (void)o;
-#endif
-  return x;
-}
-
-}  // namespace
-
 void GreyRow(const ImageView& image, int y, std::uint16_t* o) {
   const int c = image.channels, w = image.width;
   auto convert = [&](const auto* row, int x) {
@@ -133,7 +89,7 @@ void GreyRow(const ImageView& image, int y, std::uint16_t* o) {
   };
   if (image.type == PixelType::kU8) {
     const std::uint8_t* row = image.row<std::uint8_t>(y);
-    convert(row, c == 3 ? GreyRgb8Fast(row, w, o) : 0);
+    convert(row, c == 3 ? detail::GreyRgb8Fast(row, w, o) : 0);
   } else {
     convert(image.row<std::uint16_t>(y), 0);
   }
@@ -215,6 +171,59 @@ void CensusRow(const std::uint16_t* const* rows, int width, const CensusPattern&
   CensusRowT(rows, width, pattern, out, scratch);
 }
 
+namespace {
+
+#if defined(__SSE2__)
+// True if the pattern is DenseCensus(2 RX + 1, 2 RY + 1), pair for pair (bit k is pair k).
+template <int RX, int RY>
+bool IsDense(const CensusPattern& pattern) {
+  std::size_t k = 0;
+  for (int dy = -RY; dy <= RY; ++dy)
+    for (int dx = -RX; dx <= RX; ++dx) {
+      if (!dx && !dy) continue;
+      if (k >= pattern.pairs.size()) return false;
+      const CensusPair& p = pattern.pairs[k++];
+      if (p.dx1 != dx || p.dy1 != dy || p.dx2 != 0 || p.dy2 != 0) return false;
+    }
+  return k == pattern.pairs.size();
+}
+
+// A dense centred window with the offsets known at compile time: each
+// comparison is one load at a constant displacement from a row pointer,
+// where the generic loop reloads its pointer and bit mask per comparison
+// (24 pointers and masks do not fit in registers). Eight pixels at a time,
+// from x until fewer than eight are left; returns where it stopped.
+// rows_pad: the 2 RY + 1 padded, biased rows, each at its pixel 0.
+template <int RX, int RY>
+int DenseRow32(const std::uint16_t* const* rows_pad, int w, std::uint32_t* out) {
+  static_assert((2 * RX + 1) * (2 * RY + 1) - 1 <= 32, "at most 32 comparisons");
+  int x = 0;
+  for (; x + 8 <= w; x += 8) {
+    const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows_pad[RY] + x));
+    __m128i lo = _mm_setzero_si128(), hi = _mm_setzero_si128();
+    int k = 0;
+#pragma GCC unroll 16
+    for (int dy = -RY; dy <= RY; ++dy) {
+      const std::uint16_t* r = rows_pad[dy + RY] + x;
+#pragma GCC unroll 16
+      for (int dx = -RX; dx <= RX; ++dx) {
+        if (!dx && !dy) continue;
+        const __m128i lt = _mm_cmplt_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(r + dx)), c);
+        const __m128i bit = _mm_set1_epi16(static_cast<short>(1u << (k % 16)));
+        if (k < 16) lo = _mm_or_si128(lo, _mm_and_si128(lt, bit));
+        else hi = _mm_or_si128(hi, _mm_and_si128(lt, bit));
+        ++k;
+      }
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x), _mm_unpacklo_epi16(lo, hi));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x + 4), _mm_unpackhi_epi16(lo, hi));
+  }
+  return x;
+}
+#endif
+
+}  // namespace
+
 void CensusRow32(const std::uint16_t* const* rows, int width, const CensusPattern& pattern, std::uint32_t* out,
                  std::vector<std::uint16_t>* scratch) {
   const std::size_t n = pattern.pairs.size();
@@ -225,10 +234,21 @@ void CensusRow32(const std::uint16_t* const* rows, int width, const CensusPatter
   const std::size_t pw = static_cast<std::size_t>(w + 2 * rx);
   scratch->resize(pw * static_cast<std::size_t>(2 * ry + 1));
   std::uint16_t* pad = scratch->data();
-  PadRowsInto(rows, w, rx, ry, pad);
-  // Biased by 0x8000, values compare as signed 16-bit integers in the
-  // order of the unsigned ones (SSE2 has only signed 16-bit compares).
-  for (std::size_t i = 0; i < scratch->size(); ++i) pad[i] = static_cast<std::uint16_t>(pad[i] ^ 0x8000u);
+  // Padded (edge pixels repeated) and biased by 0x8000 in one pass: values
+  // compare as signed 16-bit integers in the order of the unsigned ones
+  // (SSE2 has only signed 16-bit compares).
+  for (int r = 0; r <= 2 * ry; ++r) {
+    const std::uint16_t* src = rows[r];
+    std::uint16_t* dst = pad + static_cast<std::size_t>(r) * pw;
+    const std::uint16_t first = static_cast<std::uint16_t>(src[0] ^ 0x8000u);
+    const std::uint16_t last = static_cast<std::uint16_t>(src[w - 1] ^ 0x8000u);
+    for (int x = 0; x < rx; ++x) {
+      dst[x] = first;
+      dst[pw - 1 - static_cast<std::size_t>(x)] = last;
+    }
+    std::uint16_t* d = dst + rx;
+    for (int x = 0; x < w; ++x) d[x] = static_cast<std::uint16_t>(src[x] ^ 0x8000u);
+  }
   const std::uint16_t* pa[32];
   const std::uint16_t* pb[32];
   bool centred = true;  // every second point the centre (dense patterns): one load serves all pairs
@@ -240,6 +260,11 @@ void CensusRow32(const std::uint16_t* const* rows, int width, const CensusPatter
   }
   int x = 0;
 #if defined(__SSE2__)
+  if (IsDense<2, 2>(pattern)) {  // dense5x5, the plane selection's default
+    const std::uint16_t* rp[5];
+    for (int j = 0; j < 5; ++j) rp[j] = pad + static_cast<std::size_t>(j) * pw + static_cast<std::size_t>(rx);
+    x = DenseRow32<2, 2>(rp, w, out);
+  }
   // Eight pixels at a time, all comparisons in registers: bits 0-15 and
   // 16-31 in two 16-bit words per pixel, interleaved into 32-bit words.
   const std::size_t nlo = std::min<std::size_t>(n, 16);

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <string>
+#include <type_traits>
 
+#include "grey_rgb.hpp"
 #include "segstereo/errors.hpp"
 
 namespace segstereo {
@@ -65,7 +67,13 @@ void LineFilter::Reduce(const T* row, std::uint16_t* dst) const {
     for (int i = 0; i < n; ++i) dst[i] = row[i];
   } else if (channels_ == 1) {
     // Grey in integers; the weights 1-2-1 keep it exact in 2 extra bits.
-    for (int x = 0; x < w; ++x) {
+    // 8-bit RGB: 16 pixels at a time first (the scalar loop's stride-3
+    // loads took a tenth of a grey segmentation's instructions).
+    int x0 = 0;
+    if constexpr (std::is_same_v<T, std::uint8_t>) {
+      if (ic == 3) x0 = detail::GreyRgb8Fast(row, w, dst);
+    }
+    for (int x = x0; x < w; ++x) {
       const T* p = row + static_cast<std::size_t>(x) * ic;
       dst[x] = static_cast<std::uint16_t>((static_cast<unsigned>(p[0]) + 2u * p[1] + p[2] + 2u) >> 2);
     }

@@ -35,7 +35,10 @@ Image<std::uint16_t> RunFilter(const ImageView& view, bool colour, int smoothing
 
 TEST(LineFilter, MatchesReferenceOnAwkwardSizes) {
   std::mt19937 rng(1);
-  const int sizes[][2] = {{1, 1}, {1, 7}, {7, 1}, {2, 2}, {5, 3}, {13, 9}, {31, 4}, {3, 17}};
+  // Widths 16, 32, 47 and 64 also exercise the 16-pixel SIMD grey of 8-bit
+  // RGB (whole blocks, blocks and a tail).
+  const int sizes[][2] = {{1, 1}, {1, 7}, {7, 1}, {2, 2}, {5, 3}, {13, 9}, {31, 4}, {3, 17},
+                          {16, 3}, {32, 2}, {47, 3}, {64, 2}};
   for (const auto& sz : sizes)
     for (const PixelType type : {PixelType::kU8, PixelType::kU16})
       for (const int channels : {1, 3, 4})
