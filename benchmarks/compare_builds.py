@@ -36,7 +36,8 @@ if spec["upscale"]:
 out = []
 for k in range(spec["calls"]):
     t = time.perf_counter(); c = time.thread_time()
-    r = ss.match(base.left, base.right, ndisp=base.ndisp, threads=spec["threads"])
+    extra = {"preset": spec["preset"]} if spec["preset"] != "accurate" else {}  # builds before presets: accurate
+    r = ss.match(base.left, base.right, ndisp=base.ndisp, threads=spec["threads"], **extra)
     wall = time.perf_counter() - t; cpu = time.thread_time() - c
     out.append(dict(r.timings, wall=wall * 1000.0, cpu=cpu * 1000.0))
 print(json.dumps(out))
@@ -54,8 +55,10 @@ def main(argv=None) -> int:
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--rounds", type=int, default=5)
     p.add_argument("--calls", type=int, default=3, help="calls per process")
+    p.add_argument("--preset", default="accurate", help="segstereo.match preset (accurate, fast)")
     args = p.parse_args(argv)
-    spec = {"scene": args.scene, "upscale": not args.no_upscale, "threads": args.threads, "calls": args.calls}
+    spec = {"scene": args.scene, "upscale": not args.no_upscale, "threads": args.threads, "calls": args.calls,
+            "preset": args.preset}
     res = {b: [] for b in args.builds}
     for _ in range(args.rounds):
         for b in args.builds:
@@ -67,7 +70,7 @@ def main(argv=None) -> int:
             res[b] += json.loads(r.stdout.strip().splitlines()[-1])
     stages = [s for s in STAGES if s != "cpu" or args.threads == 1]  # CPU time of the calling thread only
     width = max(len(b) for b in args.builds)
-    print(f"{args.rounds} rounds x {args.calls} calls, threads {args.threads}, scene {args.scene}"
+    print(f"{args.rounds} rounds x {args.calls} calls, threads {args.threads}, preset {args.preset}, scene {args.scene}"
           f"{' upscaled 2x' if spec['upscale'] else ''}; times in ms")
     for label, fn in (("median", statistics.median), ("min", min)):
         print(f"\n{label}:")
