@@ -182,7 +182,7 @@ def match(left: np.ndarray, right: np.ndarray, ndisp: float | None = None, min_d
     same shape; non-contiguous views are fine. ndisp: optional pixel bound on
     the disparity range (e.g. calib.txt's ndisp); the search is otherwise
     bounded in segments (option `candidates`). preset: "accurate" (default)
-    or "fast" (grey segmentation: 1.2-1.7x faster at 6 MP, less accurate;
+    or "fast" (grey segmentation: 1.1-1.7x faster at 6 MP, less accurate;
     docs/MATCHER.md, "Presets"). Other keyword options are MatcherOptions
     fields by name (segstereo.matching.option_names()) and override the
     preset. Releases the GIL while it runs.

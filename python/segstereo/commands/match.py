@@ -38,7 +38,7 @@ def register(subparsers) -> None:
     p.add_argument("--range", nargs=2, type=float, metavar=("VMIN", "VMAX"), default=None,
                    help="colour range of --png (default: the search range, else the finite min..max)")
     p.add_argument("--preset", choices=["accurate", "fast"], default="accurate",
-                   help="starting settings: accurate (default) or fast (grey segmentation, 1.2-1.7x faster at "
+                   help="starting settings: accurate (default) or fast (grey segmentation, 1.1-1.7x faster at "
                         "6 MP, less accurate; docs/MATCHER.md); -O options override it")
     p.add_argument("--option", "-O", action="append", default=[], metavar="NAME=VALUE",
                    help="matcher option (repeatable), e.g. -O sampled_rows=480; names: segstereo.matching.option_names()")

@@ -119,7 +119,7 @@ struct MatcherOptions {
 //   kAccurate: MatcherOptions() as it is, the settings chosen for accuracy.
 //   kFast: the same with grey segmentation (segmenter.colour = false): both
 //     views are segmented on one channel instead of three, which makes fewer,
-//     larger segments, so every later stage has less to do as well. 1.2-1.7x
+//     larger segments, so every later stage has less to do as well. 1.1-1.7x
 //     faster at 6 MP and less accurate (mean bad2.0 over the training
 //     scenes 12.6 -> 15.2, SGBM 16.0); docs/MATCHER.md has the measurements.
 // Fields set after the preset override it (the preset is a starting point).
