@@ -174,20 +174,6 @@ void CensusRow(const std::uint16_t* const* rows, int width, const CensusPattern&
 namespace {
 
 #if defined(__SSE2__)
-// True if the pattern is DenseCensus(2 RX + 1, 2 RY + 1), pair for pair (bit k is pair k).
-template <int RX, int RY>
-bool IsDense(const CensusPattern& pattern) {
-  std::size_t k = 0;
-  for (int dy = -RY; dy <= RY; ++dy)
-    for (int dx = -RX; dx <= RX; ++dx) {
-      if (!dx && !dy) continue;
-      if (k >= pattern.pairs.size()) return false;
-      const CensusPair& p = pattern.pairs[k++];
-      if (p.dx1 != dx || p.dy1 != dy || p.dx2 != 0 || p.dy2 != 0) return false;
-    }
-  return k == pattern.pairs.size();
-}
-
 // A dense centred window with the offsets known at compile time: each
 // comparison is one load at a constant displacement from a row pointer,
 // where the generic loop reloads its pointer and bit mask per comparison
@@ -234,21 +220,10 @@ void CensusRow32(const std::uint16_t* const* rows, int width, const CensusPatter
   const std::size_t pw = static_cast<std::size_t>(w + 2 * rx);
   scratch->resize(pw * static_cast<std::size_t>(2 * ry + 1));
   std::uint16_t* pad = scratch->data();
-  // Padded (edge pixels repeated) and biased by 0x8000 in one pass: values
-  // compare as signed 16-bit integers in the order of the unsigned ones
-  // (SSE2 has only signed 16-bit compares).
-  for (int r = 0; r <= 2 * ry; ++r) {
-    const std::uint16_t* src = rows[r];
-    std::uint16_t* dst = pad + static_cast<std::size_t>(r) * pw;
-    const std::uint16_t first = static_cast<std::uint16_t>(src[0] ^ 0x8000u);
-    const std::uint16_t last = static_cast<std::uint16_t>(src[w - 1] ^ 0x8000u);
-    for (int x = 0; x < rx; ++x) {
-      dst[x] = first;
-      dst[pw - 1 - static_cast<std::size_t>(x)] = last;
-    }
-    std::uint16_t* d = dst + rx;
-    for (int x = 0; x < w; ++x) d[x] = static_cast<std::uint16_t>(src[x] ^ 0x8000u);
-  }
+  PadRowsInto(rows, w, rx, ry, pad);
+  // Biased by 0x8000, values compare as signed 16-bit integers in the
+  // order of the unsigned ones (SSE2 has only signed 16-bit compares).
+  for (std::size_t i = 0; i < scratch->size(); ++i) pad[i] = static_cast<std::uint16_t>(pad[i] ^ 0x8000u);
   const std::uint16_t* pa[32];
   const std::uint16_t* pb[32];
   bool centred = true;  // every second point the centre (dense patterns): one load serves all pairs
@@ -260,7 +235,9 @@ void CensusRow32(const std::uint16_t* const* rows, int width, const CensusPatter
   }
   int x = 0;
 #if defined(__SSE2__)
-  if (IsDense<2, 2>(pattern)) {  // dense5x5, the plane selection's default
+  // dense5x5, the plane selection's default; DenseCensus defines its order (bit k is pair k).
+  static const std::vector<CensusPair> kDense5x5 = DenseCensus(5, 5).pairs;
+  if (pattern.pairs == kDense5x5) {
     const std::uint16_t* rp[5];
     for (int j = 0; j < 5; ++j) rp[j] = pad + static_cast<std::size_t>(j) * pw + static_cast<std::size_t>(rx);
     x = DenseRow32<2, 2>(rp, w, out);

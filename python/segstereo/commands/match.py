@@ -13,7 +13,7 @@ import numpy as np
 
 from .. import io as _io
 from .. import viz
-from ..matching import match, option_names
+from ..matching import PRESETS, match, option_names
 from ..methods import parse_option_value
 
 
@@ -37,7 +37,7 @@ def register(subparsers) -> None:
                    help="Middlebury calib.txt: its ndisp bounds the search unless --ndisp is given")
     p.add_argument("--range", nargs=2, type=float, metavar=("VMIN", "VMAX"), default=None,
                    help="colour range of --png (default: the search range, else the finite min..max)")
-    p.add_argument("--preset", choices=["accurate", "fast"], default="accurate",
+    p.add_argument("--preset", choices=list(PRESETS), default="accurate",
                    help="starting settings: accurate (default) or fast (grey segmentation, 1.1-1.7x faster at "
                         "6 MP, less accurate; docs/MATCHER.md); -O options override it")
     p.add_argument("--option", "-O", action="append", default=[], metavar="NAME=VALUE",
