@@ -271,29 +271,79 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     const std::uint32_t* row = census_words + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
     return (kOne - f) * __builtin_popcount(s.census ^ row[x0]) + f * __builtin_popcount(s.census ^ row[x1]);
   };
-  // Two passes: the samples' fixed-point disparities first, each with a
-  // prefetch of the census word it will read, then the terms. The census
-  // reads are at random (the image is 23 MB at 6 MP); issued together they
-  // overlap instead of stalling one after another.
-  auto cost = [&](std::size_t i, const Plane& p, std::int64_t* evaluations, std::vector<std::int32_t>* buf) {
+  // Two passes. The first computes each sample's fixed-point disparity, and
+  // from it the index of the right census word at floor(d) (-1: the
+  // correspondence leaves the right view, as in term) and the fraction,
+  // and prefetches that word; the second sums the terms from them. The
+  // census reads are at random (the image is 23 MB at 6 MP); issued together
+  // they overlap instead of stalling one after another. The terms are
+  // term's, in the same order.
+  struct CostBuf {
+    std::vector<std::int64_t> at;    // census word index at floor(d), -1: outside
+    std::vector<std::int32_t> frac;  // d - floor(d) in 1/256
+  };
+  auto cost = [&](std::size_t i, const Plane& p, std::int64_t* evaluations, CostBuf* buf) {
     const std::size_t b = first[i], m = first[i + 1] - b;
-    buf->resize(m);
-    std::int32_t* const dd = buf->data();
-    for (std::size_t k = 0; k < m; ++k) {
-      const Sample& s = samples[b + k];
-      const std::int64_t D = to_fixed(p(s.x, s.y));
-      dd[k] = static_cast<std::int32_t>(D);
+    buf->at.resize(m);
+    buf->frac.resize(m);
+    std::int64_t* const at = buf->at.data();
+    std::int32_t* const fr = buf->frac.data();
+    auto place = [&](std::size_t k, std::int64_t x0, std::int32_t y) {
+      // term's test: x0 - 1 >= 0 and x0 < w.
+      if (x0 >= 1 && x0 < w) {
+        at[k] = static_cast<std::int64_t>(y) * w + x0;
 #if defined(__GNUC__) || defined(__clang__)
-      const std::int64_t xr = s.x - (std::clamp(D, dmin, dmax) >> kFracBits);
-      if (xr >= 0 && xr < w)
-        __builtin_prefetch(census_words + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(xr));
+        __builtin_prefetch(census_words + at[k] - 1);
 #endif
+      } else {
+        at[k] = -1;
+      }
+    };
+    std::size_t k = 0;
+#if defined(__SSE4_1__)
+    // Two samples at a time, with the scalar loop's double operations in the
+    // same order (a*x + b*y, then + c; std::clamp as max then min, which
+    // also keeps a NaN; * 256 + 0.5; floor): the same integers.
+    {
+      const __m128d va = _mm_set1_pd(p.a), vb = _mm_set1_pd(p.b), vc = _mm_set1_pd(p.c);
+      const __m128d lo = _mm_set1_pd(-kFixedLimit), hi = _mm_set1_pd(kFixedLimit);
+      const __m128d one = _mm_set1_pd(static_cast<double>(kOne)), half = _mm_set1_pd(0.5);
+      const __m128i vdmin = _mm_set1_epi32(static_cast<std::int32_t>(dmin));
+      const __m128i vdmax = _mm_set1_epi32(static_cast<std::int32_t>(dmax));
+      const __m128i vfrac = _mm_set1_epi32(static_cast<std::int32_t>(kOne - 1));
+      for (; k + 2 <= m; k += 2) {
+        const Sample* s2 = samples.data() + b + k;
+        // [x0, x1, y0, y1] from the two samples' (x, y).
+        const __m128i xy = _mm_unpacklo_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&s2[0].x)),
+                                              _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&s2[1].x)));
+        const __m128d x = _mm_cvtepi32_pd(xy), y = _mm_cvtepi32_pd(_mm_srli_si128(xy, 8));
+        const __m128d d = _mm_add_pd(_mm_add_pd(_mm_mul_pd(va, x), _mm_mul_pd(vb, y)), vc);
+        const __m128d t = _mm_min_pd(hi, _mm_max_pd(lo, d));
+        const __m128i D = _mm_cvttpd_epi32(_mm_floor_pd(_mm_add_pd(_mm_mul_pd(t, one), half)));
+        const __m128i dc = _mm_min_epi32(_mm_max_epi32(D, vdmin), vdmax);
+        _mm_storel_epi64(reinterpret_cast<__m128i*>(fr + k), _mm_and_si128(dc, vfrac));
+        const __m128i x0 = _mm_sub_epi32(xy, _mm_srai_epi32(dc, kFracBits));
+        place(k, _mm_cvtsi128_si32(x0), s2[0].y);
+        place(k + 1, _mm_extract_epi32(x0, 1), s2[1].y);
+      }
+    }
+#endif
+    for (; k < m; ++k) {
+      const Sample& s = samples[b + k];
+      const std::int64_t dc = std::clamp(to_fixed(p(s.x, s.y)), dmin, dmax);
+      fr[k] = static_cast<std::int32_t>(dc & (kOne - 1));
+      place(k, s.x - (dc >> kFracBits), s.y);  // arithmetic shift: floor, also below 0
     }
     std::int64_t sum = 0, out = 0;
-    for (std::size_t k = 0; k < m; ++k) {
-      const std::int64_t t = term(samples[b + k], dd[k]);
-      if (t < 0) ++out;
-      else sum += t;
+    for (k = 0; k < m; ++k) {
+      if (at[k] < 0) {
+        ++out;
+        continue;
+      }
+      const std::uint32_t* wd = census_words + at[k];  // wd[0]: floor(d), wd[-1]: floor(d) + 1
+      const std::uint32_t c = samples[b + k].census;
+      const std::int64_t f = fr[k];
+      sum += (kOne - f) * __builtin_popcount(c ^ wd[0]) + f * __builtin_popcount(c ^ wd[-1]);
     }
     ++*evaluations;
     return finish(sum, out, m);
@@ -317,7 +367,7 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     std::vector<std::int32_t> base;  // integer disparity at the window's centre per sample
     std::vector<std::int8_t> h;      // kSpan Hamming distances per sample; -1: outside the right view
     std::vector<std::int32_t> tx, ty;  // the slope moves' offsets per sample at the current step
-    std::vector<std::int32_t> cd;      // cost's fixed-point disparities
+    CostBuf cd;                        // cost's census indices and fractions
     std::int64_t evaluations = 0;
   };
   const bool cached = o.wavefronts;
@@ -450,7 +500,7 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
   std::vector<double> own(n, 0);
   run((n + kUnitsPerTask - 1) / kUnitsPerTask, [&](std::size_t task, int) {
     std::int64_t e = 0;  // counted below
-    std::vector<std::int32_t> buf;
+    CostBuf buf;
     for (std::size_t i = task * kUnitsPerTask; i < std::min(n, (task + 1) * kUnitsPerTask); ++i)
       own[i] = pl[i].valid ? cost(i, pl[i], &e, &buf) : 1e30;
   });

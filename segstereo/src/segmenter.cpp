@@ -361,7 +361,38 @@ int DetectRuns(const std::uint16_t* row, int width, std::int64_t t_run, std::int
       // 8-bit input: |p - q| <= 255 and T_step <= 255, so the wrap-around
       // test is exact in 16 bits (8 lanes per SSE register).
       const std::uint16_t ts16 = static_cast<std::uint16_t>(ts), two16 = static_cast<std::uint16_t>(two_t_step);
-      for (int x = 1; x < width; ++x) {
+      int x = 1;
+#if defined(__SSE4_1__)
+      if constexpr (C == 3) {
+        // The compiler does not vectorise the stride-3 loop below well (7
+        // instructions a pixel). Here 8 pixels' 24 values are tested at
+        // once, then each pixel's three flags are gathered by byte shuffles
+        // (value 3k + c is channel c of pixel k) and ANDed. Same flags.
+        const __m128i vts = _mm_set1_epi16(static_cast<short>(ts16)), vtwo = _mm_set1_epi16(static_cast<short>(two16));
+        const __m128i one = _mm_set1_epi8(1);
+        for (; x + kBlock <= width; x += kBlock) {
+          const std::uint16_t* v = r + static_cast<std::size_t>(x) * 3;
+          __m128i g[3];
+          for (int k = 0; k < 3; ++k) {
+            const __m128i cur = _mm_loadu_si128(reinterpret_cast<const __m128i*>(v + 8 * k));
+            const __m128i prv = _mm_loadu_si128(reinterpret_cast<const __m128i*>(v + 8 * k - 3));
+            const __m128i d = _mm_add_epi16(_mm_sub_epi16(cur, prv), vts);
+            g[k] = _mm_cmpeq_epi16(_mm_min_epu16(d, vtwo), d);  // d <= 2 T_step, unsigned
+          }
+          const __m128i b01 = _mm_packs_epi16(g[0], g[1]);  // values 0..15: 0 or -1 bytes
+          const __m128i b2 = _mm_packs_epi16(g[2], g[2]);   // values 16..23 in bytes 0..7
+          const __m128i c0 = _mm_or_si128(_mm_shuffle_epi8(b01, _mm_setr_epi8(0, 3, 6, 9, 12, 15, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1)),
+                                          _mm_shuffle_epi8(b2, _mm_setr_epi8(-1, -1, -1, -1, -1, -1, 2, 5, -1, -1, -1, -1, -1, -1, -1, -1)));
+          const __m128i c1 = _mm_or_si128(_mm_shuffle_epi8(b01, _mm_setr_epi8(1, 4, 7, 10, 13, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1)),
+                                          _mm_shuffle_epi8(b2, _mm_setr_epi8(-1, -1, -1, -1, -1, 0, 3, 6, -1, -1, -1, -1, -1, -1, -1, -1)));
+          const __m128i c2 = _mm_or_si128(_mm_shuffle_epi8(b01, _mm_setr_epi8(2, 5, 8, 11, 14, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1)),
+                                          _mm_shuffle_epi8(b2, _mm_setr_epi8(-1, -1, -1, -1, -1, 1, 4, 7, -1, -1, -1, -1, -1, -1, -1, -1)));
+          _mm_storel_epi64(reinterpret_cast<__m128i*>(step_ok + x),
+                           _mm_and_si128(_mm_and_si128(_mm_and_si128(c0, c1), c2), one));
+        }
+      }
+#endif
+      for (; x < width; ++x) {
         std::uint8_t ok = 1;
         for (int c = 0; c < C; ++c) {
           const std::uint16_t d = static_cast<std::uint16_t>(r[x * C + c] - r[(x - 1) * C + c] + ts16);
@@ -462,7 +493,9 @@ int DetectRuns(const std::uint16_t* row, int width, std::int64_t t_run, std::int
 // detected, so chains are exact: consecutive runs i, i+1 are joined when i
 // goes right or i+1 goes left. Noise spikes and one-pixel-wide lines are not
 // between their neighbours and stay. Compacts the run table in place.
-template <int C>
+// kSq: the runs carry sums of squares (second_moments); without them the
+// squares are all 0 and stay 0, so only the sums are merged.
+template <int C, bool kSq>
 int AbsorbTransitions(const std::uint16_t* row, int count, RowRuns& runs) {
   if (count < 3) return count;
   std::int32_t* b = runs.bounds.data();
@@ -497,7 +530,7 @@ int AbsorbTransitions(const std::uint16_t* row, int count, RowRuns& runs) {
     b[target + 1] = b[i + 1];
     std::int64_t* const mi = runs.Moments<C>(static_cast<std::size_t>(i));
     std::int64_t* const mt = runs.Moments<C>(static_cast<std::size_t>(target));
-    for (int c = 0; c < 2 * C; ++c) {
+    for (int c = 0; c < (kSq ? 2 * C : C); ++c) {
       const std::int64_t v = mi[c];  // read before target may overwrite it (target <= i)
       mt[c] = (mt[c] & keep) + v;
     }
@@ -1288,7 +1321,9 @@ struct LineSegmenter::Impl {
     else
       cur.count = u8 ? DetectRuns<C, true, false>(row, width, t_run, t_step, ok, cur)
                      : DetectRuns<C, false, false>(row, width, t_run, t_step, ok, cur);
-    if (opt.absorb_transitions) cur.count = AbsorbTransitions<C>(row, cur.count, cur);
+    if (opt.absorb_transitions)
+      cur.count = opt.second_moments ? AbsorbTransitions<C, true>(row, cur.count, cur)
+                                     : AbsorbTransitions<C, false>(row, cur.count, cur);
     stats.runs += cur.count;
     stats.peak_runs_per_row = std::max(stats.peak_runs_per_row, cur.count);
     Link<C>(y);
