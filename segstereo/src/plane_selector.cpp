@@ -278,6 +278,25 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
   // census reads are at random (the image is 23 MB at 6 MP); issued together
   // they overlap instead of stalling one after another. The terms are
   // term's, in the same order.
+#if defined(__SSE4_1__)
+  // to_fixed(plane(x, y)) for two samples, with the scalar code's double
+  // operations in the same order (a*x + b*y, then + c; std::clamp as max
+  // then min, which also keeps a NaN; * 256 + 0.5; floor): the same
+  // integers, in the two low lanes. *xy: [x0, x1, y0, y1].
+  struct PlaneX2 {
+    __m128d a, b, c;
+  };
+  auto plane_x2 = [](const Plane& p) { return PlaneX2{_mm_set1_pd(p.a), _mm_set1_pd(p.b), _mm_set1_pd(p.c)}; };
+  auto fixed_x2 = [&](const PlaneX2& q, const Sample* s2, __m128i* xy) {
+    *xy = _mm_unpacklo_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&s2[0].x)),
+                             _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&s2[1].x)));
+    const __m128d x = _mm_cvtepi32_pd(*xy), y = _mm_cvtepi32_pd(_mm_srli_si128(*xy, 8));
+    const __m128d d = _mm_add_pd(_mm_add_pd(_mm_mul_pd(q.a, x), _mm_mul_pd(q.b, y)), q.c);
+    const __m128d t = _mm_min_pd(_mm_set1_pd(kFixedLimit), _mm_max_pd(_mm_set1_pd(-kFixedLimit), d));
+    return _mm_cvttpd_epi32(
+        _mm_floor_pd(_mm_add_pd(_mm_mul_pd(t, _mm_set1_pd(static_cast<double>(kOne))), _mm_set1_pd(0.5))));
+  };
+#endif
   struct CostBuf {
     std::vector<std::int64_t> at;    // census word index at floor(d), -1: outside
     std::vector<std::int32_t> frac;  // d - floor(d) in 1/256
@@ -301,25 +320,15 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     };
     std::size_t k = 0;
 #if defined(__SSE4_1__)
-    // Two samples at a time, with the scalar loop's double operations in the
-    // same order (a*x + b*y, then + c; std::clamp as max then min, which
-    // also keeps a NaN; * 256 + 0.5; floor): the same integers.
-    {
-      const __m128d va = _mm_set1_pd(p.a), vb = _mm_set1_pd(p.b), vc = _mm_set1_pd(p.c);
-      const __m128d lo = _mm_set1_pd(-kFixedLimit), hi = _mm_set1_pd(kFixedLimit);
-      const __m128d one = _mm_set1_pd(static_cast<double>(kOne)), half = _mm_set1_pd(0.5);
+    {  // two samples at a time
+      const PlaneX2 q = plane_x2(p);
       const __m128i vdmin = _mm_set1_epi32(static_cast<std::int32_t>(dmin));
       const __m128i vdmax = _mm_set1_epi32(static_cast<std::int32_t>(dmax));
       const __m128i vfrac = _mm_set1_epi32(static_cast<std::int32_t>(kOne - 1));
       for (; k + 2 <= m; k += 2) {
         const Sample* s2 = samples.data() + b + k;
-        // [x0, x1, y0, y1] from the two samples' (x, y).
-        const __m128i xy = _mm_unpacklo_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&s2[0].x)),
-                                              _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&s2[1].x)));
-        const __m128d x = _mm_cvtepi32_pd(xy), y = _mm_cvtepi32_pd(_mm_srli_si128(xy, 8));
-        const __m128d d = _mm_add_pd(_mm_add_pd(_mm_mul_pd(va, x), _mm_mul_pd(vb, y)), vc);
-        const __m128d t = _mm_min_pd(hi, _mm_max_pd(lo, d));
-        const __m128i D = _mm_cvttpd_epi32(_mm_floor_pd(_mm_add_pd(_mm_mul_pd(t, one), half)));
+        __m128i xy;
+        const __m128i D = fixed_x2(q, s2, &xy);
         const __m128i dc = _mm_min_epi32(_mm_max_epi32(D, vdmin), vdmax);
         _mm_storel_epi64(reinterpret_cast<__m128i*>(fr + k), _mm_and_si128(dc, vfrac));
         const __m128i x0 = _mm_sub_epi32(xy, _mm_srai_epi32(dc, kFracBits));
@@ -380,14 +389,10 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     sc->ty.resize(m);
     if (cached) sc->h.resize(m * kSpan);
     // Two passes, as in cost: the window's census words prefetched first.
-    for (std::size_t k = 0; k < m; ++k) {
-      const Sample& s = samples[first[i] + k];
-      sc->d[k] = static_cast<std::int32_t>(to_fixed(p(s.x, s.y)));
-      if (!cached) continue;
-      const std::int32_t b = std::clamp(sc->d[k], dmin32, dmax32) >> kFracBits;
-      sc->base[k] = b;
+    const Sample* const smp = samples.data() + first[i];
+    // The window's words x - b + kLocal down to x - b - kLocal - 1 (its two ends; inside the row).
+    auto fetch = [&](const Sample& s, std::int32_t b) {
 #if defined(__GNUC__) || defined(__clang__)
-      // The window's words x - b + kLocal down to x - b - kLocal - 1 (its two ends; inside the row).
       const std::int64_t hi = std::min<std::int64_t>(w - 1, static_cast<std::int64_t>(s.x) - b + kLocal);
       const std::int64_t lo = std::max<std::int64_t>(0, static_cast<std::int64_t>(s.x) - b - kLocal - 1);
       if (lo <= hi) {
@@ -395,17 +400,51 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
         __builtin_prefetch(row + lo);
         __builtin_prefetch(row + hi);
       }
+#else
+      (void)s;
+      (void)b;
 #endif
+    };
+    std::size_t k = 0;
+#if defined(__SSE4_1__)
+    if (cached) {  // two samples at a time (the plain path keeps the scalar loop)
+      const PlaneX2 q = plane_x2(p);
+      const __m128i vdmin = _mm_set1_epi32(dmin32), vdmax = _mm_set1_epi32(dmax32);
+      for (; k + 2 <= m; k += 2) {
+        __m128i xy;
+        const __m128i D = fixed_x2(q, smp + k, &xy);
+        _mm_storel_epi64(reinterpret_cast<__m128i*>(sc->d.data() + k), D);
+        const __m128i b2 = _mm_srai_epi32(_mm_min_epi32(_mm_max_epi32(D, vdmin), vdmax), kFracBits);
+        _mm_storel_epi64(reinterpret_cast<__m128i*>(sc->base.data() + k), b2);
+        fetch(smp[k], _mm_cvtsi128_si32(b2));
+        fetch(smp[k + 1], _mm_extract_epi32(b2, 1));
+      }
+    }
+#endif
+    for (; k < m; ++k) {
+      const Sample& s = smp[k];
+      sc->d[k] = static_cast<std::int32_t>(to_fixed(p(s.x, s.y)));
+      if (!cached) continue;
+      const std::int32_t b = std::clamp(sc->d[k], dmin32, dmax32) >> kFracBits;
+      sc->base[k] = b;
+      fetch(s, b);
     }
     if (!cached) return;
-    for (std::size_t k = 0; k < m; ++k) {
-      const Sample& s = samples[first[i] + k];
+    for (k = 0; k < m; ++k) {
+      const Sample& s = smp[k];
       const std::int32_t b = sc->base[k];
       const std::uint32_t* row = census_words + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
+      std::int8_t* const h = sc->h.data() + k * kSpan;
+      // Word j of the window is x - b + kLocal - j.
+      const std::int64_t top = static_cast<std::int64_t>(s.x) - b + kLocal;
+      if (top - (kSpan - 1) >= 0 && top < w) {  // the whole window inside the row: no tests
+        const std::uint32_t* r = row + top;
+        for (int j = 0; j < kSpan; ++j) h[j] = static_cast<std::int8_t>(__builtin_popcount(s.census ^ r[-j]));
+        continue;
+      }
       for (int j = 0; j < kSpan; ++j) {
-        const std::int64_t xr = s.x - (static_cast<std::int64_t>(b) - kLocal + j);
-        sc->h[k * kSpan + static_cast<std::size_t>(j)] =
-            static_cast<std::int8_t>(xr < 0 || xr >= w ? -1 : __builtin_popcount(s.census ^ row[xr]));
+        const std::int64_t xr = top - j;
+        h[j] = static_cast<std::int8_t>(xr < 0 || xr >= w ? -1 : __builtin_popcount(s.census ^ row[xr]));
       }
     }
   };
@@ -550,10 +589,30 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       // Moves 0-5: offset +-delta, slope in x by +-delta across the width and
       // in y across the height (pivoting at the centroid).
       const std::int32_t tc = static_cast<std::int32_t>(to_fixed(delta));
-      for (std::size_t k = 0; k < m; ++k) {
-        const Sample& s = samples[first[i] + k];
-        sc->tx[k] = static_cast<std::int32_t>(to_fixed(delta / ex * (s.x - cx)));
-        sc->ty[k] = static_cast<std::int32_t>(to_fixed(delta / ey * (s.y - cy)));
+      std::size_t n2 = 0;
+#if defined(__SSE4_1__)
+      {  // two samples at a time, the scalar loop's operations in the same order
+        const __m128d gx = _mm_set1_pd(delta / ex), gy = _mm_set1_pd(delta / ey);
+        const __m128d vcx = _mm_set1_pd(cx), vcy = _mm_set1_pd(cy);
+        const __m128d lo = _mm_set1_pd(-kFixedLimit), hi = _mm_set1_pd(kFixedLimit);
+        const __m128d one = _mm_set1_pd(static_cast<double>(kOne)), half = _mm_set1_pd(0.5);
+        auto fix = [&](__m128d v) {
+          return _mm_cvttpd_epi32(_mm_floor_pd(_mm_add_pd(_mm_mul_pd(_mm_min_pd(hi, _mm_max_pd(lo, v)), one), half)));
+        };
+        for (; n2 + 2 <= m; n2 += 2) {
+          const Sample* s2 = samples.data() + first[i] + n2;
+          const __m128i xy = _mm_unpacklo_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&s2[0].x)),
+                                                _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&s2[1].x)));
+          const __m128d x = _mm_cvtepi32_pd(xy), y = _mm_cvtepi32_pd(_mm_srli_si128(xy, 8));
+          _mm_storel_epi64(reinterpret_cast<__m128i*>(sc->tx.data() + n2), fix(_mm_mul_pd(gx, _mm_sub_pd(x, vcx))));
+          _mm_storel_epi64(reinterpret_cast<__m128i*>(sc->ty.data() + n2), fix(_mm_mul_pd(gy, _mm_sub_pd(y, vcy))));
+        }
+      }
+#endif
+      for (; n2 < m; ++n2) {
+        const Sample& s = samples[first[i] + n2];
+        sc->tx[n2] = static_cast<std::int32_t>(to_fixed(delta / ex * (s.x - cx)));
+        sc->ty[n2] = static_cast<std::int32_t>(to_fixed(delta / ey * (s.y - cy)));
       }
       // known[k] == version: move k was rejected in the current state, or
       // undoes the last accepted move (back to a state with a higher cost),
