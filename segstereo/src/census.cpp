@@ -303,6 +303,20 @@ std::uint64_t CensusSampler::Pixel(const std::uint16_t* const* rows, int width, 
     // Unsigned 16-bit "a < centre" as a signed compare of biased values.
     const __m128i bias = _mm_set1_epi16(static_cast<short>(0x8000));
     const __m128i c = _mm_set1_epi16(static_cast<short>(rows[ry_][x] ^ 0x8000));
+    if (rx_ == 2 && ry_ == 2) {
+      // dense5x5 (the plane selection's default): unrolled, two rows per
+      // mask; bits 0-4 row 0, 5-9 row 1, 10-13 row 2 without the centre,
+      // 14-18 row 3, 19-23 row 4, as the loop below.
+      auto lt = [&](int r) {
+        return _mm_cmplt_epi16(_mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[r] + x - 2)), bias), c);
+      };
+      const unsigned m01 = static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(lt(0), lt(1))));
+      const unsigned m23 = static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(lt(2), lt(3))));
+      const unsigned m4 = static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(lt(4), lt(4))));
+      const unsigned r2 = m23 & 0x1Fu;
+      return std::uint64_t{(m01 & 0x1Fu) | (((m01 >> 8) & 0x1Fu) << 5) | (((r2 & 3u) | ((r2 >> 3) << 2)) << 10) |
+                           (((m23 >> 8) & 0x1Fu) << 14) | ((m4 & 0x1Fu) << 19)};
+    }
     const int n = 2 * rx_ + 1;
     const unsigned keep = (1u << n) - 1;
     std::uint64_t v = 0;
