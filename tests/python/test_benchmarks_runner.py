@@ -84,3 +84,25 @@ def test_speed_benchmark_measures_every_preset_against_one_sgbm(capsys):
     except SystemExit as e:
         assert e.code == 2
     assert "unknown presets ['quick']" in capsys.readouterr().err
+
+
+def test_output_hashes_agree_with_themselves_and_name_a_difference(tmp_path, capsys):
+    spec = importlib.util.spec_from_file_location("output_hashes", _RUN_ALL.parent / "output_hashes.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    first = tmp_path / "a.json"
+    assert mod.main(["--small", "--synthetic-only", "--out", str(first)]) == 0
+    import json
+
+    hashes = json.loads(first.read_text())
+    assert len(hashes) == 2 * 2 * 2  # 2 pairs x 2 presets x 1/2 threads
+    assert mod.main(["--small", "--synthetic-only", "--compare", str(first)]) == 0
+    assert capsys.readouterr().out.strip().endswith("identical")
+    key = sorted(hashes)[0]
+    hashes[key] = "0" * 40
+    del hashes[sorted(hashes)[-1]]
+    tampered = tmp_path / "b.json"
+    tampered.write_text(json.dumps(hashes))
+    assert mod.main(["--small", "--synthetic-only", "--compare", str(tampered)]) == 1
+    out = capsys.readouterr().out
+    assert f"differs: {key}" in out and "only in one file:" in out and "2 difference(s)" in out
