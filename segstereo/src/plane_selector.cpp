@@ -71,6 +71,14 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     throw InvalidArgument("SelectPlanes: the groups do not belong to these segments");
   if (planes->size() != n || reliable.size() != n || static_cast<std::size_t>(graph.vertex_count()) != n)
     throw InvalidArgument("SelectPlanes: planes, reliable and graph must have one entry per segment");
+  // A valid plane is finite (as the fits make them): the fixed-point
+  // disparities of a NaN or infinite plane would be arbitrary integers.
+  for (std::size_t i = 0; i < n; ++i) {
+    const Plane& q = (*planes)[i];
+    if (q.valid && !(std::isfinite(q.a) && std::isfinite(q.b) && std::isfinite(q.c)))
+      throw InvalidArgument("SelectPlanes: plane " + std::to_string(i) +
+                            " is marked valid but has a non-finite coefficient");
+  }
   PlaneSelectorStats st;
   if (o.passes == 0 || n == 0) {
     if (stats) *stats = st;

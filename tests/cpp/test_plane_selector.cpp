@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "segstereo/errors.hpp"
@@ -149,6 +150,17 @@ TEST(PlaneSelector, PassesZeroChangesNothingAndBadInputThrows) {
   EXPECT_THROW(SelectPlanes(f.scene.left.view(), f.scene.right.view(), f.seg.segments, &f.groups, graph,
                             short_reliable, PlaneSelectorOptions{}, &planes),
                InvalidArgument);
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    std::vector<Plane> odd = f.truth;
+    odd[n / 2].b = bad;  // marked valid: an error, not arbitrary disparities
+    odd[n / 2].valid = true;
+    EXPECT_THROW(SelectPlanes(f.scene.left.view(), f.scene.right.view(), f.seg.segments, &f.groups, graph, reliable,
+                              PlaneSelectorOptions{}, &odd),
+                 InvalidArgument);
+    odd[n / 2].valid = false;  // an invalid plane's coefficients are not read
+    EXPECT_NO_THROW(SelectPlanes(f.scene.left.view(), f.scene.right.view(), f.seg.segments, &f.groups, graph,
+                                 reliable, PlaneSelectorOptions{}, &odd));
+  }
   o = PlaneSelectorOptions{};
   o.pattern = "dense7x7";  // 48 comparisons do not fit the 32-bit cost words
   EXPECT_THROW(o.Check(), InvalidArgument);
