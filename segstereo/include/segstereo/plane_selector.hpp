@@ -88,7 +88,8 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
 
 // The same with the groups' members' spans from a span table (entry i:
 // segment i), the Segments themselves no longer needed. Identical planes.
-// Either form throws InvalidArgument for a span outside the views.
+// Either form throws InvalidArgument for a span outside the views or a plane
+// marked valid with a non-finite coefficient.
 // right_census: the right view's census, possibly partly computed by other
 // threads (census.hpp; the bands left are computed here, and it is complete
 // afterwards); it must be of `right` (the same view) and of options.pattern,
