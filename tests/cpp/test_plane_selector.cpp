@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <string>
+#include <vector>
 
 #include "segstereo/errors.hpp"
 #include "segstereo/plane_selector.hpp"
@@ -10,6 +13,7 @@
 #include "segstereo/segmenter.hpp"
 #include "segstereo/span_table.hpp"
 #include "segstereo/synth.hpp"
+#include "window_terms.hpp"
 
 namespace segstereo {
 namespace {
@@ -266,3 +270,54 @@ TEST(PlaneSelector, RightCensusHandedInGivesTheSamePlanes) {
 
 }  // namespace
 }  // namespace segstereo
+
+// The local search's 8-sample kernel (window_terms.hpp) against the plain
+// definition: the same sums, outside counts and stopping point, for random
+// windows with entries outside the right view, both move kinds and signs,
+// clamped disparities, and groups whose disparity leaves the window.
+TEST(PlaneSelector, WindowTermsKernelEqualsItsDefinition) {
+  using namespace segstereo::detail;
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> dist(-1, 24), frac(0, 255), step(-300, 300);
+  int compared = 0, stopped_early = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const std::size_t m = static_cast<std::size_t>(1 + trial % 70);
+    std::vector<std::int32_t> d(m), base(m), t(m);
+    std::vector<std::int8_t> h(m * kWindowSpan + kWindowPad, 0);
+    for (std::size_t k = 0; k < m; ++k) {
+      base[k] = 100 + static_cast<std::int32_t>(k % 7);
+      d[k] = (base[k] << kWindowFracBits) + frac(rng) - 128;
+      // Most moves stay in the window; in a few trials some leave it.
+      t[k] = trial % 5 == 0 ? step(rng) * 8 : step(rng);
+      for (int j = 0; j < kWindowSpan; ++j) h[k * kWindowSpan + static_cast<std::size_t>(j)] = static_cast<std::int8_t>(dist(rng));
+    }
+    WindowTermsIn in{d.data(), base.data(), trial % 2 ? t.data() : nullptr, static_cast<std::int32_t>(step(rng)),
+                     trial % 3 ? 1 : -1, h.data(), 0, trial % 4 == 0 ? (101 << kWindowFracBits) : (1 << 30)};
+    const std::size_t k0 = static_cast<std::size_t>(trial % 3);
+    const WindowTermsOut ref = WindowTermsReference(in, k0, m);
+    // The definition itself, recomputed here for the groups it summed.
+    std::int64_t sum = 0, out = 0;
+    for (std::size_t k = k0; k < ref.done; ++k) {
+      const std::int32_t D = std::clamp(d[k] + in.sign * (in.t ? t[k] : in.tc), in.dmin, in.dmax);
+      const std::int32_t j = (D >> kWindowFracBits) - base[k] + kWindowHalf;
+      ASSERT_TRUE(j >= 0 && j <= kWindowSpan - 2);
+      const int h0 = h[k * kWindowSpan + static_cast<std::size_t>(j)], h1 = h[k * kWindowSpan + static_cast<std::size_t>(j) + 1];
+      if (h0 < 0 || h1 < 0) ++out;
+      else sum += h0 * (256 - (D & 255)) + h1 * (D & 255);
+    }
+    EXPECT_EQ(ref.sum, sum);
+    EXPECT_EQ(ref.out, out);
+    EXPECT_TRUE(ref.done >= k0 && ref.done <= std::max(k0, m) && (ref.done - k0) % 8 == 0);
+    stopped_early += ref.done + 8 <= m;
+    if (HasAvx2()) {
+      const WindowTermsOut v = WindowTermsAvx2(in, k0, m);
+      EXPECT_EQ(v.sum, ref.sum) << trial;
+      EXPECT_EQ(v.out, ref.out) << trial;
+      EXPECT_EQ(v.done, ref.done) << trial;
+      ++compared;
+    }
+  }
+  EXPECT_GT(stopped_early, 20);  // groups leaving the window were exercised
+  if (!HasAvx2()) GTEST_SKIP() << "no AVX2 on this CPU: the definition was checked, the kernel not run";
+  EXPECT_EQ(compared, 400);
+}
