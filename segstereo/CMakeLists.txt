@@ -4,7 +4,6 @@ set(SEGSTEREO_SOURCES
   src/page_allocator.cpp
   # matcher stages (issue 4)
   src/plane_fit.cpp
-  src/window_terms.cpp
   src/segment_matcher.cpp
   src/segment_graph.cpp
   src/rasterizer.cpp

@@ -16,7 +16,6 @@
 #include "segstereo/errors.hpp"
 #include "segstereo/page_allocator.hpp"
 #include "parallel.hpp"
-#include "window_terms.hpp"
 
 namespace segstereo {
 
@@ -375,9 +374,8 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
   // from the images once (kLocal on each side) and costs the moves from
   // them; the reference path (wavefronts = false) reads the images every
   // time. Both compute the same integers.
-  constexpr int kLocal = detail::kWindowHalf;  // 4: moves of up to 2 px stay inside
-  constexpr int kSpan = detail::kWindowSpan;
-  static_assert(kFracBits == detail::kWindowFracBits, "one fixed-point format");
+  constexpr int kLocal = 4;
+  constexpr int kSpan = 2 * kLocal + 2;
   // One per worker, each on its own cache lines: `evaluations` is bumped on
   // every cost evaluation, and two workers' scratch in one line would make
   // the threads fight over it (false sharing).
@@ -390,7 +388,6 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     std::int64_t evaluations = 0;
   };
   const bool cached = o.wavefronts;
-  const bool avx2 = cached && detail::HasAvx2();  // the local search's 8-sample kernel (same integers)
   const std::int32_t dmin32 = static_cast<std::int32_t>(dmin), dmax32 = static_cast<std::int32_t>(dmax);
   auto load_local = [&](std::size_t i, const Plane& p, Scratch* sc) {
     const std::size_t m = first[i + 1] - first[i];
@@ -398,7 +395,7 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     sc->base.resize(m);
     sc->tx.resize(m);
     sc->ty.resize(m);
-    if (cached) sc->h.resize(m * kSpan + detail::kWindowPad);  // the AVX2 gather reads past a pair
+    if (cached) sc->h.resize(m * kSpan);
     // Two passes, as in cost: the window's census words prefetched first.
     const Sample* const smp = samples.data() + first[i];
     // The window's words x - b + kLocal down to x - b - kLocal - 1 (its two ends; inside the row).
@@ -493,19 +490,6 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     if (!cached) {
       for (; k < m; ++k) read(k, d[k] + sign * (t ? t[k] : tc));
     } else {
-      if (avx2) {
-        // Eight samples at a time (window_terms.hpp); a group with a sample
-        // beyond its window goes one by one, the rest (fewer than 8) below.
-        const detail::WindowTermsIn in{d, base, t, tc, sign, hh, dmin32, dmax32};
-        while (k + 8 <= m) {
-          const detail::WindowTermsOut r = detail::WindowTermsAvx2(in, k, m);
-          sum += r.sum;
-          out += r.out;
-          k = r.done;
-          if (k + 8 > m) break;
-          for (const std::size_t q_end = k + 8; k < q_end; ++k) one(k, d[k] + sign * (t ? t[k] : tc));
-        }
-      }
 #if defined(__SSE4_1__)
       // Four samples at a time: the same integer terms (the sum cannot
       // depend on their order); a group with a sample beyond the window
@@ -517,9 +501,8 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       const __m128i vstep = _mm_setr_epi32(0, kSpan, 2 * kSpan, 3 * kSpan);
       __m128i acc = zero;
       std::int64_t outs = 0;
-      const std::size_t k_sse = k;
       for (; k + 4 <= m; k += 4) {
-        if (((k - k_sse) & 0xFFFFu) == 0 && k != k_sse) {  // the lanes into the 64-bit sum (2^14 terms each at most)
+        if ((k & 0xFFFFu) == 0 && k != 0) {  // the lanes into the 64-bit sum: 2^14 terms of at most 32 << 8 each
           alignas(16) std::int32_t part[4];
           _mm_store_si128(reinterpret_cast<__m128i*>(part), acc);
           sum += static_cast<std::int64_t>(part[0]) + part[1] + part[2] + part[3];

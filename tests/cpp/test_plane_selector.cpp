@@ -1,11 +1,8 @@
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
-#include <random>
 #include <string>
-#include <vector>
 
 #include "segstereo/errors.hpp"
 #include "segstereo/plane_selector.hpp"
@@ -13,7 +10,6 @@
 #include "segstereo/segmenter.hpp"
 #include "segstereo/span_table.hpp"
 #include "segstereo/synth.hpp"
-#include "window_terms.hpp"
 
 namespace segstereo {
 namespace {
@@ -208,6 +204,46 @@ TEST(PlaneSelector, WavefrontsEqualThePlainSweepForAnyThreadCount) {
   }
 }
 
+// A unit with more than 2^16 samples: the fast path's 32-bit lane sums are
+// flushed into the 64-bit sum as they go (a term is up to 32 << 8, so lanes
+// of a unit of a few million samples would overflow), and it still gives
+// the plain sweep's planes.
+TEST(PlaneSelector, UnitsOfManySamplesEqualThePlainSweep) {
+  SynthOptions so;
+  so.width = 480;
+  so.height = 360;
+  so.seed = 3;
+  so.num_objects = 2;
+  const SynthScene scene = RenderSynthScene(so);
+  SegmenterOptions sg;
+  sg.keep_spans = true;
+  const Segmentation seg = SegmentImage(scene.left.view(), sg);
+  // Every segment small: they join until the groups are as large as they get.
+  const SegmentGroups groups = GroupSmallSegments(seg.segments, std::int64_t{1} << 30);
+  std::int64_t largest = 0;
+  for (const Segment& g : groups.groups) largest = std::max(largest, g.area);
+  ASSERT_GT(largest, 70000);  // more than 2^16 samples with sample_area 1
+  const std::size_t n = groups.groups.size();
+  SegmentGraph graph(groups.groups, SegmentGraphOptions{});
+  std::vector<Plane> start(n);
+  for (Plane& p : start) {
+    p.valid = true;
+    p.c = 20;  // a fronto-parallel guess for every unit
+  }
+  std::vector<bool> reliable(n, false);
+  PlaneSelectorOptions o;
+  o.passes = 1;
+  o.sample_area = 1;
+  o.max_samples = 1 << 20;
+  o.wavefronts = false;
+  std::vector<Plane> ref = start;
+  SelectPlanes(scene.left.view(), scene.right.view(), seg.segments, &groups, graph, reliable, o, &ref);
+  o.wavefronts = true;
+  std::vector<Plane> got = start;
+  SelectPlanes(scene.left.view(), scene.right.view(), seg.segments, &groups, graph, reliable, o, &got);
+  ExpectSamePlanes(got, ref, "many samples");
+}
+
 // The span-table overload (the matcher's, once the Segments are freed) gives
 // the Segment overload's planes; a table without a group's spans throws.
 TEST(PlaneSelector, SpanTableGivesTheSegmentsPlanes) {
@@ -270,54 +306,3 @@ TEST(PlaneSelector, RightCensusHandedInGivesTheSamePlanes) {
 
 }  // namespace
 }  // namespace segstereo
-
-// The local search's 8-sample kernel (window_terms.hpp) against the plain
-// definition: the same sums, outside counts and stopping point, for random
-// windows with entries outside the right view, both move kinds and signs,
-// clamped disparities, and groups whose disparity leaves the window.
-TEST(PlaneSelector, WindowTermsKernelEqualsItsDefinition) {
-  using namespace segstereo::detail;
-  std::mt19937 rng(5);
-  std::uniform_int_distribution<int> dist(-1, 24), frac(0, 255), step(-300, 300);
-  int compared = 0, stopped_early = 0;
-  for (int trial = 0; trial < 400; ++trial) {
-    const std::size_t m = static_cast<std::size_t>(1 + trial % 70);
-    std::vector<std::int32_t> d(m), base(m), t(m);
-    std::vector<std::int8_t> h(m * kWindowSpan + kWindowPad, 0);
-    for (std::size_t k = 0; k < m; ++k) {
-      base[k] = 100 + static_cast<std::int32_t>(k % 7);
-      d[k] = (base[k] << kWindowFracBits) + frac(rng) - 128;
-      // Most moves stay in the window; in a few trials some leave it.
-      t[k] = trial % 5 == 0 ? step(rng) * 8 : step(rng);
-      for (int j = 0; j < kWindowSpan; ++j) h[k * kWindowSpan + static_cast<std::size_t>(j)] = static_cast<std::int8_t>(dist(rng));
-    }
-    WindowTermsIn in{d.data(), base.data(), trial % 2 ? t.data() : nullptr, static_cast<std::int32_t>(step(rng)),
-                     trial % 3 ? 1 : -1, h.data(), 0, trial % 4 == 0 ? (101 << kWindowFracBits) : (1 << 30)};
-    const std::size_t k0 = static_cast<std::size_t>(trial % 3);
-    const WindowTermsOut ref = WindowTermsReference(in, k0, m);
-    // The definition itself, recomputed here for the groups it summed.
-    std::int64_t sum = 0, out = 0;
-    for (std::size_t k = k0; k < ref.done; ++k) {
-      const std::int32_t D = std::clamp(d[k] + in.sign * (in.t ? t[k] : in.tc), in.dmin, in.dmax);
-      const std::int32_t j = (D >> kWindowFracBits) - base[k] + kWindowHalf;
-      ASSERT_TRUE(j >= 0 && j <= kWindowSpan - 2);
-      const int h0 = h[k * kWindowSpan + static_cast<std::size_t>(j)], h1 = h[k * kWindowSpan + static_cast<std::size_t>(j) + 1];
-      if (h0 < 0 || h1 < 0) ++out;
-      else sum += h0 * (256 - (D & 255)) + h1 * (D & 255);
-    }
-    EXPECT_EQ(ref.sum, sum);
-    EXPECT_EQ(ref.out, out);
-    EXPECT_TRUE(ref.done >= k0 && ref.done <= std::max(k0, m) && (ref.done - k0) % 8 == 0);
-    stopped_early += ref.done + 8 <= m;
-    if (HasAvx2()) {
-      const WindowTermsOut v = WindowTermsAvx2(in, k0, m);
-      EXPECT_EQ(v.sum, ref.sum) << trial;
-      EXPECT_EQ(v.out, ref.out) << trial;
-      EXPECT_EQ(v.done, ref.done) << trial;
-      ++compared;
-    }
-  }
-  EXPECT_GT(stopped_early, 20);  // groups leaving the window were exercised
-  if (!HasAvx2()) GTEST_SKIP() << "no AVX2 on this CPU: the definition was checked, the kernel not run";
-  EXPECT_EQ(compared, 400);
-}
