@@ -501,13 +501,11 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       const __m128i vstep = _mm_setr_epi32(0, kSpan, 2 * kSpan, 3 * kSpan);
       __m128i acc = zero;
       std::int64_t outs = 0;
-      for (; k + 4 <= m; k += 4) {
-        if ((k & 0xFFFFu) == 0 && k != 0) {  // the lanes into the 64-bit sum: 2^14 terms of at most 32 << 8 each
-          alignas(16) std::int32_t part[4];
-          _mm_store_si128(reinterpret_cast<__m128i*>(part), acc);
-          sum += static_cast<std::int64_t>(part[0]) + part[1] + part[2] + part[3];
-          acc = zero;
-        }
+      // Each lane sums a quarter of the terms (each at most 32 << 8) in 32
+      // bits: exact for up to 2^16 samples; a larger unit (a large
+      // max_samples) goes one by one below.
+      const std::size_t lane_end = m <= (std::size_t{1} << 16) ? m : 0;
+      for (; k + 4 <= lane_end; k += 4) {
         const __m128i tv = t ? _mm_loadu_si128(reinterpret_cast<const __m128i*>(t + k)) : vtc;
         // sign * t with sign = +-1: negate by (t ^ -1) - (-1).
         const __m128i off = _mm_sub_epi32(_mm_xor_si128(tv, vneg), vneg);

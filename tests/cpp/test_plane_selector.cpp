@@ -204,10 +204,10 @@ TEST(PlaneSelector, WavefrontsEqualThePlainSweepForAnyThreadCount) {
   }
 }
 
-// A unit with more than 2^16 samples: the fast path's 32-bit lane sums are
-// flushed into the 64-bit sum as they go (a term is up to 32 << 8, so lanes
-// of a unit of a few million samples would overflow), and it still gives
-// the plain sweep's planes.
+// A unit with more than 2^16 samples: the fast path's 32-bit lane sums
+// could overflow for a few million (a term is up to 32 << 8), so such a unit
+// is costed one sample at a time, and it still gives the plain sweep's
+// planes.
 TEST(PlaneSelector, UnitsOfManySamplesEqualThePlainSweep) {
   SynthOptions so;
   so.width = 480;
