@@ -295,14 +295,21 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     __m128d a, b, c;
   };
   auto plane_x2 = [](const Plane& p) { return PlaneX2{_mm_set1_pd(p.a), _mm_set1_pd(p.b), _mm_set1_pd(p.c)}; };
-  auto fixed_x2 = [&](const PlaneX2& q, const Sample* s2, __m128i* xy) {
-    *xy = _mm_unpacklo_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&s2[0].x)),
-                             _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&s2[1].x)));
-    const __m128d x = _mm_cvtepi32_pd(*xy), y = _mm_cvtepi32_pd(_mm_srli_si128(*xy, 8));
-    const __m128d d = _mm_add_pd(_mm_add_pd(_mm_mul_pd(q.a, x), _mm_mul_pd(q.b, y)), q.c);
+  // [x0, x1, y0, y1] of two consecutive samples.
+  auto xy_x2 = [](const Sample* s2) {
+    return _mm_unpacklo_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&s2[0].x)),
+                              _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&s2[1].x)));
+  };
+  // to_fixed of two doubles.
+  auto to_fixed_x2 = [&](__m128d d) {
     const __m128d t = _mm_min_pd(_mm_set1_pd(kFixedLimit), _mm_max_pd(_mm_set1_pd(-kFixedLimit), d));
     return _mm_cvttpd_epi32(
         _mm_floor_pd(_mm_add_pd(_mm_mul_pd(t, _mm_set1_pd(static_cast<double>(kOne))), _mm_set1_pd(0.5))));
+  };
+  auto fixed_x2 = [&](const PlaneX2& q, const Sample* s2, __m128i* xy) {
+    *xy = xy_x2(s2);
+    const __m128d x = _mm_cvtepi32_pd(*xy), y = _mm_cvtepi32_pd(_mm_srli_si128(*xy, 8));
+    return to_fixed_x2(_mm_add_pd(_mm_add_pd(_mm_mul_pd(q.a, x), _mm_mul_pd(q.b, y)), q.c));
   };
 #endif
   struct CostBuf {
@@ -606,18 +613,11 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       {  // two samples at a time, the scalar loop's operations in the same order
         const __m128d gx = _mm_set1_pd(delta / ex), gy = _mm_set1_pd(delta / ey);
         const __m128d vcx = _mm_set1_pd(cx), vcy = _mm_set1_pd(cy);
-        const __m128d lo = _mm_set1_pd(-kFixedLimit), hi = _mm_set1_pd(kFixedLimit);
-        const __m128d one = _mm_set1_pd(static_cast<double>(kOne)), half = _mm_set1_pd(0.5);
-        auto fix = [&](__m128d v) {
-          return _mm_cvttpd_epi32(_mm_floor_pd(_mm_add_pd(_mm_mul_pd(_mm_min_pd(hi, _mm_max_pd(lo, v)), one), half)));
-        };
         for (; n2 + 2 <= m; n2 += 2) {
-          const Sample* s2 = samples.data() + first[i] + n2;
-          const __m128i xy = _mm_unpacklo_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&s2[0].x)),
-                                                _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&s2[1].x)));
+          const __m128i xy = xy_x2(samples.data() + first[i] + n2);
           const __m128d x = _mm_cvtepi32_pd(xy), y = _mm_cvtepi32_pd(_mm_srli_si128(xy, 8));
-          _mm_storel_epi64(reinterpret_cast<__m128i*>(sc->tx.data() + n2), fix(_mm_mul_pd(gx, _mm_sub_pd(x, vcx))));
-          _mm_storel_epi64(reinterpret_cast<__m128i*>(sc->ty.data() + n2), fix(_mm_mul_pd(gy, _mm_sub_pd(y, vcy))));
+          _mm_storel_epi64(reinterpret_cast<__m128i*>(sc->tx.data() + n2), to_fixed_x2(_mm_mul_pd(gx, _mm_sub_pd(x, vcx))));
+          _mm_storel_epi64(reinterpret_cast<__m128i*>(sc->ty.data() + n2), to_fixed_x2(_mm_mul_pd(gy, _mm_sub_pd(y, vcy))));
         }
       }
 #endif
