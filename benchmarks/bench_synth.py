@@ -19,7 +19,9 @@ import platform
 import statistics
 import time
 
-from segstereo import synth
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy: benchmarks/README.md, "BLAS threads"
+
+from segstereo import synth  # noqa: E402 (after the BLAS setting)
 
 SIZES = {"0.35": (720, 480), "1.4": (1440, 960), "6": (3000, 2000), "25": (6000, 4200)}
 

@@ -22,7 +22,9 @@ import statistics
 import sys
 from pathlib import Path
 
-from segstereo import _core, hw, profiling, synth
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy: benchmarks/README.md, "BLAS threads"
+
+from segstereo import _core, hw, profiling, synth  # noqa: E402 (after the BLAS setting)
 from segstereo.scenes import load_scene
 
 REPO = Path(__file__).resolve().parents[1]

@@ -133,7 +133,8 @@ def _result(out: dict) -> MatchResult:
 class Matcher:
     """A matcher for frame after frame: the options of `match`, fixed once,
     and (keep_buffers=True, the default) the working buffers (the right
-    view's census image and the grouping's arrays, about 34 MB at 6 MP) kept
+    view's census image, the grouping's arrays, the segment records and
+    freed disparities: about 51 MiB at 6 MP) kept
     between calls instead of being mapped, zeroed by the kernel and unmapped
     on every call. The price is memory: what is kept stays resident between
     calls and adds to a call's peak (docs/MATCHER.md). Output is identical
@@ -181,7 +182,7 @@ def match(left: np.ndarray, right: np.ndarray, ndisp: float | None = None, min_d
     left, right: numpy (H, W) or (H, W, C), uint8 or uint16, C in {1, 3, 4},
     same shape; non-contiguous views are fine. ndisp: optional pixel bound on
     the disparity range (e.g. calib.txt's ndisp); the search is otherwise
-    bounded in segments (option `candidates`). preset: "accurate" (default)
+    bounded in segments (option `edge_candidates`). preset: "accurate" (default)
     or "fast" (grey segmentation: 1.1-1.7x faster at 6 MP, less accurate;
     docs/MATCHER.md, "Presets"). Other keyword options are MatcherOptions
     fields by name (segstereo.matching.option_names()) and override the

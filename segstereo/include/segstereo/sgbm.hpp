@@ -24,7 +24,7 @@ struct SgbmOptions {
   int ndisp = 64;
   // Smallest disparity searched [px]; any integer (negative for verging rigs).
   int min_disparity = 0;
-  // Matching block side [px], odd, 1..31. 5 is a good single-pass choice on
+  // Matching block side [px], odd, 1..255. 5 is a good single-pass choice on
   // Middlebury 2014 Q/H (see docs/API_IO.md for the measurements).
   int block_size = 5;
   // Smoothness penalties for a 1-px and a larger disparity change. 0 derives

@@ -1,7 +1,9 @@
 // StereoMatcher: the segstereo pipeline. It only orchestrates the stages,
 // each in its own file:
-//   LineSegmenter (both views, in parallel) -> MatchSegments (segment space)
-//   -> FitPlane per matched segment -> SegmentGraph fill -> PaintDisparity
+//   LineSegmenter (both views, in parallel, grouping small segments)
+//   -> MatchScanlines (edges of the sampled rows, DP) -> FitSegmentPlanes
+//   (kDescriptor instead: MatchSegments -> FitPlane per matched segment)
+//   -> SegmentGraph fill -> SelectPlanes -> SmoothPlanes -> PaintDisparity
 //   -> optional census refinement -> optional left-right check.
 #pragma once
 
@@ -34,7 +36,8 @@ SegmenterOptions MatcherSegmenterOptions();
 
 struct MatcherOptions {
   // Pixel bounds of the disparity search (optional). max_disparity = +inf:
-  // bounded only by the number of hypotheses (matching.candidates).
+  // bounded only by the number of hypotheses (scanline.candidates; with
+  // kDescriptor, matching.candidates).
   // These override matching.min/max_disparity and the raster clamp.
   double min_disparity = 0.0;
   double max_disparity = std::numeric_limits<double>::infinity();
@@ -154,7 +157,7 @@ struct MatcherStats {
   std::int64_t min_segment_area = 0;  // the area threshold used
   std::int64_t refined_pixels = 0;    // pixels the refiner moved off their plane
   // Work counts of the correspondence (also the hardware model's cost model,
-  // hdl_model/workload.hpp): kScanline sampled rows and their edges after
+  // hdl_model/include/segstereo/hdl/workload.hpp): kScanline sampled rows and their edges after
   // grouping and short-run absorption, plane-fit points, adjacencies of the
   // unit graph, plane-selection (unit, candidate) evaluations.
   std::int64_t sampled_rows = 0;

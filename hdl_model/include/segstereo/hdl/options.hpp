@@ -122,7 +122,7 @@ struct HwOptions {
   double cpu_cycles_per_unit = 0;           // per group (0: inside the graph figure)
   double cpu_cycles_per_point = 60;         // per plane-fit point
   double cpu_cycles_per_graph_edge = 1700;  // per adjacency of the unit graph (weights, fill)
-  double cpu_cycles_per_selection = 2200;   // per plane-selection evaluation (64 census samples)
+  double cpu_cycles_per_selection = 2200;   // per plane-selection evaluation (calibrated at 64 census samples; units now have 64-512)
   // Fixed processor cycles per frame (interrupt, DMA set-up, cache
   // maintenance). >= 0.
   double cpu_cycles_per_frame = 200000;
