@@ -61,7 +61,7 @@ SceneStats DefaultSceneStats(const HwOptions& o, int width, int height) {
   s.hops_per_run = kHopsPerRun;
   s.segments = std::max(1.0, kSegmentsPerView.At(mp) * grey);
   s.matchable = std::clamp(kMatchable.At(mp), 1.0, s.segments);
-  const int min_len = std::max(1, static_cast<int>(std::lround(o.min_run_fraction * width)));
+  const int min_len = std::max(1, MinRunLength(o.min_run_fraction, width));
   s.dp_left_edges_per_row =
       std::min({kDpEdgesPerRow.At(w), s.runs_per_row, static_cast<double>(width) / min_len});
   s.dp_cells_per_row = s.dp_left_edges_per_row * std::min<double>(kCellsPerEdge, o.candidates);

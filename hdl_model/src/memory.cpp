@@ -48,7 +48,7 @@ int LabelSlots(const HwOptions& o, int width) { return o.label_slots > 0 ? o.lab
 int RunTableDepth(const HwOptions& o, int width) { return o.max_runs_per_row > 0 ? o.max_runs_per_row : width; }
 
 int MaxDpEdges(const HwOptions& o, int width) {
-  const int min_len = std::max(1, static_cast<int>(std::lround(o.min_run_fraction * width)));
+  const int min_len = std::max(1, MinRunLength(o.min_run_fraction, width));
   return std::max(1, std::min(RunTableDepth(o, width), (width + min_len - 1) / min_len) - 1);
 }
 

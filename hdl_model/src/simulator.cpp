@@ -198,7 +198,7 @@ PassResult RunPass(const ImageView& left, const ImageView& right, const HwOption
   dc.model.min_disparity = o.min_disparity;
   dc.model.max_disparity = o.max_disparity;
   dc.model.slack = o.slack;
-  dc.model.min_run_length = static_cast<int>(std::lround(o.min_run_fraction * p.width));
+  dc.model.min_run_length = MinRunLength(o.min_run_fraction, p.width);
   DpUnit dp(dc);
   Processor cpu(o.clock_hz / (o.cpu_clock_hz * (1 + (o.cpu_cores - 1) * o.cpu_parallel_efficiency)));
   DisparityOutput painter(p.width, p.height, p.ppc, o.paint_row_overhead, &L.linker.run_ends(),

@@ -39,7 +39,7 @@ struct DpModel {
   double intensity_scale = 1.0;  // input units per 8-bit level
   int candidates = 32;
   double min_disparity = 0.0, max_disparity = std::numeric_limits<double>::infinity(), slack = 1.0;
-  int min_run_length = 1;        // lround(min_run_fraction * width)
+  int min_run_length = 1;        // MinRunLength(min_run_fraction, width)
 };
 
 // Cells and edges of one sampled row pair under the DP's candidate rule.

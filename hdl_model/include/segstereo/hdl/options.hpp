@@ -4,6 +4,8 @@
 // technology. Plain struct; Check() throws InvalidArgument naming the field.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -89,7 +91,7 @@ struct HwOptions {
   int sampled_rows = 240;          // as MatcherOptions::sampled_rows, >= 1
   int candidates = 32;             // as ScanlineOptions::candidates, >= 1
   int max_skip = 3;                // as ScanlineOptions::max_skip, >= 0
-  double min_run_fraction = 0.002; // as MatcherOptions::min_run_fraction, [0, 0.1]
+  double min_run_fraction = 0.003; // MatcherOptions::min_run_fraction (same default), [0, 0.1]
   double slack = 1.0;              // as ScanlineOptions::slack, >= 0
   double min_disparity = 0.0;      // pixels, finite
   double max_disparity = std::numeric_limits<double>::infinity();  // pixels, >= min_disparity
@@ -150,6 +152,13 @@ struct HwOptions {
   // Throws InvalidArgument naming the first field out of range.
   void Check() const;
 };
+
+// The short-run length in pixels: the matcher absorbs runs shorter than the
+// unrounded min_run_fraction * width (AbsorbShortRuns), which for integer run
+// lengths is shorter than its ceiling. At least 1 (1: nothing absorbed).
+inline int MinRunLength(double fraction, int width) {
+  return std::max(1, static_cast<int>(std::ceil(fraction * width)));
+}
 
 // Frame-dependent checks (ppc and the width, table depths): InvalidArgument.
 void CheckFrame(const HwOptions& options, int width, int height);
