@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .io import _bool_arg
 
 __all__ = ["sgbm", "SGBM_OPTIONS", "SGBM_MODES"]
 
@@ -54,7 +55,7 @@ def sgbm(left: np.ndarray, right: np.ndarray, ndisp: int, min_disparity: int = 0
                 raise TypeError(f"sgbm: mode must be a string ({', '.join(SGBM_MODES)}), got {value!r}")
             opts.mode = value
         elif name == "pad_left":
-            opts.pad_left = bool(value)
+            opts.pad_left = _bool_arg("sgbm: pad_left", value)  # bool("no") would be True
         else:
             _set_int(opts, name, value)
     return _core.run_sgbm(left, right, opts)

@@ -28,6 +28,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, TextI
 
 from . import methods as _methods
 from . import profiling
+from .io import _int_arg
 from .scenes import load_scene
 
 __all__ = ["EvalConfig", "evaluate_scene_dir", "run_evaluation", "summarise", "ratios_vs", "ProgressBar", "default_jobs",
@@ -74,7 +75,7 @@ def evaluate_scene_dir(scene_dir: "str | os.PathLike[str]", config: EvalConfig) 
     """
     scene = load_scene(scene_dir)
     if config.ndisp is not None:
-        scene = dataclasses.replace(scene, ndisp=int(config.ndisp))
+        scene = dataclasses.replace(scene, ndisp=_int_arg("EvalConfig.ndisp", config.ndisp))
     rows: List[Dict[str, Any]] = []
     results = {}
     for name in config.methods:
@@ -176,10 +177,10 @@ def run_evaluation(scene_dirs: Sequence["str | os.PathLike[str]"], config: EvalC
     """
     for name in config.methods:
         _methods.method_info(name)  # unknown names fail before any work starts
+    if config.ndisp is not None:
+        _int_arg("EvalConfig.ndisp", config.ndisp)  # so does an ndisp of 40.9
     dirs = [Path(d) for d in scene_dirs]
-    jobs = default_jobs() if jobs is None else int(jobs)
-    if jobs < 1:
-        raise ValueError(f"jobs must be at least 1, got {jobs}")
+    jobs = default_jobs() if jobs is None else _int_arg("run_evaluation: jobs", jobs, minimum=1, maximum=None)
     jobs = min(jobs, max(1, len(dirs)))
     rows: List[Dict[str, Any]] = []
 

@@ -22,6 +22,7 @@ from typing import Any, Dict, Iterable, List, Optional, Sequence
 import numpy as np
 
 from . import _core
+from .io import _int_arg
 
 __all__ = [
     "SEGMENT_WORK_OFF",
@@ -196,7 +197,10 @@ def estimate(width: int, height: int, preset: Optional[str] = "zu9eg", ppc: Opti
         stats = {k: float(v) for k, v in scene.items()}
     else:
         raise TypeError("scene must be a dict of statistics or a simulation report")
-    return dict(_core.hw_estimate(int(width), int(height), int(channels), bits, opts, stats, workload))
+    # Integers only (int(2.5) would quietly give 2); the values are checked by the model.
+    size = [_int_arg(f"estimate: {name}", v, minimum=None) for name, v in
+            (("width", width), ("height", height), ("channels", channels))]
+    return dict(_core.hw_estimate(*size, bits, opts, stats, workload))
 
 
 # ---------------------------------------------------------------------------------------------- formatting

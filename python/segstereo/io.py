@@ -7,7 +7,11 @@ naming the file and the problem for malformed contents. Paths may be ``str`` or
 
 from __future__ import annotations
 
+import json
+import math
+import numbers
 import os
+import tempfile
 from typing import Any, Dict
 
 import numpy as np
@@ -27,6 +31,125 @@ __all__ = [
     "disparity_to_depth",
 ]
 
+
+# --------------------------------------------------------------------------- argument checks
+# Shared by the package's Python-side wrappers: int(x) / float(x) / bool(x) on
+# user input would truncate 40.9, take "no" as True, or fail without naming
+# the argument.
+
+
+def _int_arg(what: str, value: Any, minimum: "int | None" = 1, maximum: "int | None" = 2**31 - 1) -> int:
+    """``value`` as an int (int or numpy integer, not bool) in [minimum, maximum]
+    (None: no bound); TypeError / ValueError naming ``what`` (e.g. "resize_scene: width")."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{what} must be an integer, got {type(value).__name__} {value!r}")
+    value = int(value)
+    if minimum is not None and value < minimum:
+        raise ValueError(f"{what} must be at least {minimum}, got {value}")
+    if maximum is not None and value > maximum:
+        raise ValueError(f"{what} must be at most {maximum}, got {value}")
+    return value
+
+
+def _real_arg(what: str, value: Any, finite: bool = True) -> float:
+    """``value`` as a float (any real number, numpy scalars included, not bool);
+    TypeError for other types, ValueError when ``finite`` and it is not finite."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{what} must be a real number, got {type(value).__name__} {value!r}")
+    try:
+        out = float(value)
+    except OverflowError:
+        out = math.inf if value > 0 else -math.inf
+    if finite and not math.isfinite(out):
+        raise ValueError(f"{what} must be finite, got {value!r}")
+    return out
+
+
+def _bool_arg(what: str, value: Any) -> bool:
+    """``value`` as a bool (bool or numpy bool); TypeError otherwise ("no" is not False)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{what} must be a bool (True or False), got {type(value).__name__} {value!r}")
+    return bool(value)
+
+
+# --------------------------------------------------------------------------- JSON files
+
+
+def _json_safe(x: Any) -> Any:
+    """``x`` with non-finite floats as None (strict JSON has no NaN or Infinity),
+    numpy scalars and arrays as Python numbers and lists, tuples as lists."""
+    if isinstance(x, dict):
+        return {k: _json_safe(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_json_safe(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _json_safe(x.tolist())
+    if isinstance(x, np.bool_):
+        return bool(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        x = float(x)
+        return x if math.isfinite(x) else None
+    return x
+
+
+def _write_text_atomic(path: "str | os.PathLike[str]", text: str) -> None:
+    """Write ``text`` to a temporary file beside ``path`` and rename it over
+    ``path``: a failure leaves the old file as it was (the temporary removed)."""
+    path = os.path.realpath(os.fspath(path))  # through a symbolic link, as open(path, "w") would write
+    directory = os.path.dirname(path)
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix="." + os.path.basename(path) + ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        try:  # keep the old file's mode, else what open() would have given (mkstemp makes 0600)
+            mode = os.stat(path).st_mode & 0o7777
+        except FileNotFoundError:
+            mode = 0o666 & ~_umask()
+        os.chmod(tmp, mode)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def _umask() -> int:
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _write_json_atomic(path: "str | os.PathLike[str]", obj: Any, indent: int = 2) -> None:
+    """``obj`` as strict JSON (non-finite floats as null), written atomically."""
+    # Serialised in full before the file is touched: an unserialisable value fails here.
+    _write_text_atomic(path, json.dumps(_json_safe(obj), indent=indent, allow_nan=False) + "\n")
+
+
+def _check_writable_file(what: str, path: "str | os.PathLike[str]") -> None:
+    """Fail now (before long work) if ``path`` cannot be written: its directory
+    is missing or not writable, or ``path`` is a directory."""
+    path = os.fspath(path)
+    directory = os.path.dirname(os.path.abspath(path))
+    if os.path.isdir(path):
+        raise IsADirectoryError(f"{what}: '{path}' is a directory")
+    if not os.path.isdir(directory):
+        raise FileNotFoundError(f"{what}: the directory of '{path}' ('{directory}') does not exist")
+    try:  # what the atomic write will do: a file in that directory
+        with tempfile.TemporaryFile(dir=directory):
+            pass
+    except OSError as e:
+        raise PermissionError(f"{what}: cannot write into '{directory}': {e.strerror or e}") from None
 
 
 def read_pfm(path: "str | os.PathLike[str]") -> np.ndarray:
@@ -117,4 +240,7 @@ def disparity_to_depth(disparity: np.ndarray, baseline: float, focal: float, dof
 
     +inf where d is invalid (non-finite) or d + doffs <= 0.
     """
-    return _core.disparity_to_depth(disparity, float(baseline), float(focal), float(doffs))
+    # Types here; the values (finite, > 0) are checked by the C++ side.
+    return _core.disparity_to_depth(disparity, _real_arg("disparity_to_depth: baseline", baseline, finite=False),
+                                    _real_arg("disparity_to_depth: focal", focal, finite=False),
+                                    _real_arg("disparity_to_depth: doffs", doffs, finite=False))

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .io import _real_arg
 
 # Sub-option structs of MatcherOptions, searched in this order for a flat
 # keyword name (names are unique across them; checked below).
@@ -55,19 +56,29 @@ def make_options(ndisp: float | None = None, min_disparity: float = 0.0, preset:
                  **options: Any) -> "_core.MatcherOptions":
     """Builds MatcherOptions from flat keyword names (see option_names()).
 
-    ndisp, if given, bounds the search to [min_disparity, min_disparity + ndisp].
+    ndisp, if given, bounds the search to [min_disparity, min_disparity + ndisp]
+    (ndisp and min_disparity: any real number, numpy scalars included, not
+    bool; ndisp and a max_disparity option together raise ValueError).
     preset: the starting point ("accurate", the default, or "fast"); the
     keyword options given override it. Unknown names raise TypeError; bad
     values raise ValueError.
     """
     opts = preset_options(preset)
-    if not isinstance(min_disparity, (int, float)) or not math.isfinite(min_disparity):
-        raise ValueError(f"min_disparity must be a finite number, got {min_disparity!r}")
-    opts.min_disparity = float(min_disparity)
+    # Any real number (numpy scalars too), not bool: True is not a disparity.
+    lo = _real_arg("min_disparity", min_disparity, finite=False)
+    if not math.isfinite(lo):
+        raise ValueError(f"min_disparity must be a finite number of pixels, got {min_disparity!r}")
+    opts.min_disparity = lo
     if ndisp is not None:
-        if not isinstance(ndisp, (int, float)) or not (ndisp > 0) or not math.isfinite(ndisp):
+        n = _real_arg("ndisp", ndisp, finite=False)
+        if not (n > 0) or not math.isfinite(n):
             raise ValueError(f"ndisp must be a positive finite number of pixels, got {ndisp!r}")
-        opts.max_disparity = float(min_disparity) + float(ndisp)
+        if "max_disparity" in options:
+            # Either would set the same bound; taking one silently hides a mistake.
+            raise ValueError(f"ndisp ({ndisp!r}) and max_disparity ({options['max_disparity']!r}) both set the "
+                             f"upper bound of the search; give one of them")
+        opts.max_disparity = lo + n
+    # (min_disparity cannot also come in **options: it is a named parameter.)
     for name, value in options.items():
         if name not in _INDEX:
             raise TypeError(f"unknown option {name!r}; allowed: {', '.join(option_names())}")

@@ -7,6 +7,7 @@ from typing import Optional
 import numpy as np
 
 from . import _core
+from .io import _bool_arg, _real_arg
 
 __all__ = ["evaluate", "EvalResult", "METRIC_KEYS", "metric_label", "downsample_disparity"]
 
@@ -32,7 +33,8 @@ def evaluate(
     """Score a float32 (H, W) disparity against float32 ground truth (+inf = unknown).
 
     Evaluated pixels: finite ``gt``, and inside ``mask`` when given (uint8: 255 =
-    evaluate, as in Middlebury's mask0nocc.png; or bool: True = evaluate). A
+    evaluate, as in Middlebury's mask0nocc.png; or bool: True = evaluate).
+    numpy masked arrays raise TypeError (give their mask as ``mask``). A
     non-finite prediction is invalid and counts as bad for every bad-t and D1.
 
     ``scale`` is the result's resolution relative to full resolution (0.25 for
@@ -44,7 +46,28 @@ def evaluate(
     bad4_0 invalid density avgerr rms a50 a90 a95 a99 d1 n n_valid``;
     ``result["bad2.0"]`` style labels work too.
     """
-    return _core.evaluate(disp, gt, mask, scale=float(scale), full_resolution_units=bool(full_resolution_units))
+    # Python-side checks of what the binding would take silently: a masked array's
+    # mask, full_resolution_units="no" as True, a scale given as text.
+    _reject_masked_arrays("evaluate", disp=disp, gt=gt, mask=mask)
+    return _core.evaluate(disp, gt, mask, scale=_real_arg("evaluate: scale", scale, finite=False),
+                          full_resolution_units=_bool_arg("evaluate: full_resolution_units", full_resolution_units))
+
+
+# How to say with plain arrays what a masked array's mask means, per argument.
+_MASKED_HINTS = {
+    "disp": "mark invalid pixels +inf: disp.filled(np.inf)",
+    "gt": "give gt.filled(np.inf) and the pixels to evaluate as mask=~np.ma.getmaskarray(gt)",
+    "mask": "give a plain bool mask (True = evaluate), e.g. mask.filled(False)",
+}
+
+
+def _reject_masked_arrays(func: str, **arrays) -> None:
+    """TypeError for numpy masked arrays: the binding reads their data and would
+    ignore their mask, so the masked pixels would silently be evaluated."""
+    for name, value in arrays.items():
+        if isinstance(value, np.ma.MaskedArray):
+            raise TypeError(f"{func}: {name} is a numpy masked array, whose mask would be ignored; pass the mask "
+                            f"explicitly: {_MASKED_HINTS.get(name, 'a plain array')}")
 
 
 def downsample_disparity(disp: np.ndarray, factor: int = 2) -> np.ndarray:
@@ -59,6 +82,7 @@ def downsample_disparity(disp: np.ndarray, factor: int = 2) -> np.ndarray:
     """
     if not isinstance(disp, np.ndarray):
         raise TypeError(f"downsample_disparity: expected a numpy array, got {type(disp).__name__}")
+    _reject_masked_arrays("downsample_disparity", disp=disp)
     if disp.ndim != 2:
         raise TypeError(f"downsample_disparity: expected a 2-D (H, W) array, got shape {disp.shape}")
     if disp.dtype != np.float32:

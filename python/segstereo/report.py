@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 import re
 from pathlib import Path
@@ -19,7 +18,7 @@ from typing import Any, Dict, List, Mapping, Sequence, Tuple
 import numpy as np
 
 from . import viz
-from .io import write_image
+from .io import _write_json_atomic, _write_text_atomic, write_image
 from .metrics import METRIC_KEYS, downsample_disparity, metric_label
 
 __all__ = ["scene_figures", "figure_range", "write_report", "csv_columns", "FIGURE_NAMES"]
@@ -196,16 +195,6 @@ def _csv_text(rows: Sequence[Mapping[str, Any]]) -> str:
     return buf.getvalue()
 
 
-def _nan_to_none(x):
-    if isinstance(x, float) and math.isnan(x):
-        return None
-    if isinstance(x, dict):
-        return {k: _nan_to_none(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_nan_to_none(v) for v in x]
-    return x
-
-
 def _f(v: Any, fmt: str) -> str:
     if v is None or (isinstance(v, float) and math.isnan(v)):
         return "-"
@@ -320,11 +309,11 @@ def write_report(out_dir: "str | Path", rows: Sequence[Mapping[str, Any]], meta:
     ratios = ratios_vs(means, "sgbm")
     charts = _charts(out, rows, methods)
 
-    with open(out / "results.json", "w") as fh:
-        # NaN (nothing evaluated) becomes null: strict JSON has no NaN.
-        json.dump(_nan_to_none({"meta": dict(meta), "rows": rows, "means": means, "ratios": ratios,
-                                "charts": charts}), fh, indent=2, allow_nan=False)
-    (out / "results.csv").write_text(_csv_text(rows))
+    # NaN (nothing evaluated) and inf become null: strict JSON has neither. Each file is
+    # written to a temporary beside it and renamed over it: a failure leaves the old one.
+    _write_json_atomic(out / "results.json", {"meta": dict(meta), "rows": rows, "means": means, "ratios": ratios,
+                                              "charts": charts})
+    _write_text_atomic(out / "results.csv", _csv_text(rows))
 
     units = "full-resolution pixels" if meta.get("full_resolution_units") else "each scene's own pixels"
     jobs = meta.get("jobs")
@@ -411,7 +400,7 @@ def write_report(out_dir: "str | Path", rows: Sequence[Mapping[str, Any]], meta:
             body = [[k] + [f"![{r['method']} {k}]({r['figures'][k]})" if k in r["figures"] else "-" for r in rs]
                     for k in kinds]
             L += _md_table([""] + [r["method"] for r in rs], body) + [""]
-    (out / "report.md").write_text("\n".join(L))
+    _write_text_atomic(out / "report.md", "\n".join(L))
     files = {"json": str(out / "results.json"), "csv": str(out / "results.csv"), "markdown": str(out / "report.md")}
     files.update({k: str(out / v) for k, v in charts.items()})
     return files

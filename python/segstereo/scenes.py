@@ -20,8 +20,8 @@ from typing import Dict, List, Optional, Tuple, Union
 
 import numpy as np
 
-from .io import read_calib, read_image, read_kitti_calib, read_kitti_disparity, read_pfm
-from .metrics import EvalResult, downsample_disparity, evaluate
+from .io import _int_arg, read_calib, read_image, read_kitti_calib, read_kitti_disparity, read_pfm
+from .metrics import EvalResult, _reject_masked_arrays, downsample_disparity, evaluate
 
 __all__ = ["Scene", "ScoreReference", "load_scene", "list_scenes", "evaluate_scene", "scene_layout", "resize_scene"]
 
@@ -105,6 +105,7 @@ def evaluate_scene(scene: Scene, disp: np.ndarray, *, full_resolution_units: boo
     """
     if not isinstance(disp, np.ndarray):
         raise TypeError(f"evaluate_scene: disp must be a numpy array, got {type(disp).__name__}")
+    _reject_masked_arrays("evaluate_scene", disp=disp)
     if disp.shape[:2] != scene.left.shape[:2] or disp.ndim != 2:
         raise ValueError(f"evaluate_scene: {scene.label}: disparity has shape {disp.shape}, "
                          f"expected {scene.left.shape[:2]} (the left image's size)")
@@ -426,14 +427,20 @@ def resize_scene(scene: Scene, width: int, height: int, interpolation: Optional[
     principal points as pixel centres move; doffs, ndisp, vmin, vmax by sx). A scene that
     is scored against a lower-resolution reference (``score_ref``) loses its
     ground truth. The name gets ``@WxH``. Use it to make large test pairs from
-    real ones: pixel repetition would make blocky images.
+    real ones: pixel repetition would make blocky images. ``width`` and
+    ``height``: integers in [1, 2**31 - 1] (TypeError for other types).
     """
     from . import _core
 
     h0, w0 = scene.left.shape[:2]
-    if isinstance(width, bool) or isinstance(height, bool) or int(width) < 1 or int(height) < 1:
-        raise ValueError(f"resize_scene: size must be at least 1x1, got {width}x{height}")
-    width, height = int(width), int(height)
+    # Integers only (int or numpy integer, not bool): int(40.9) would quietly give 40.
+    width = _int_arg("resize_scene: width", width, minimum=None)
+    height = _int_arg("resize_scene: height", height, minimum=None)
+    for name, value in (("width", width), ("height", height)):
+        if value < 1:
+            raise ValueError(f"resize_scene: {name} is {value}; the size must be at least 1x1")
+    if interpolation is not None and not isinstance(interpolation, str):
+        raise TypeError(f"resize_scene: interpolation must be a string or None, got {interpolation!r}")
     sx, sy = width / w0, height / h0
     how = interpolation or ("area" if width * height < w0 * h0 else "cubic")
     left = _core.resize(scene.left, width, height, how)

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .io import _bool_arg, _int_arg
 
 __all__ = ["Segmentation", "LineSegmenter", "segment", "segment_overlay", "segmenter_options"]
 
@@ -118,8 +119,9 @@ def segment(image: np.ndarray, *, labels: bool = True, **options: Any) -> Segmen
     ``second_moments``, ``input_max``). ``labels``: also
     return the int32 label image. The GIL is released while segmenting.
     """
+    labels = _bool_arg("segment: labels", labels)
     opt = segmenter_options(**options)
-    return _from_core(_core.segment_image(image, opt, bool(labels)), opt.second_moments)
+    return _from_core(_core.segment_image(image, opt, labels), opt.second_moments)
 
 
 class LineSegmenter:
@@ -130,9 +132,13 @@ class LineSegmenter:
     """
 
     def __init__(self, width: int, channels: int = 1, dtype: Any = np.uint8, height: int = 0, **options: Any):
+        # Integers only (int(5.7) would quietly give 5); the values are checked by the C++ side.
+        width = _int_arg("LineSegmenter: width", width, minimum=None)
+        channels = _int_arg("LineSegmenter: channels", channels, minimum=None)
+        height = _int_arg("LineSegmenter: height", height, minimum=None)
         self._opt = segmenter_options(**options)
-        self._seg = _core.LineSegmenter(int(width), int(channels), str(np.dtype(dtype)), self._opt, int(height))
-        self.width = int(width)
+        self._seg = _core.LineSegmenter(width, channels, str(np.dtype(dtype)), self._opt, height)
+        self.width = width
 
     def push_row(self, row: np.ndarray) -> None:
         """One row: (W,) or (W, C)."""

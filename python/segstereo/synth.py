@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .io import _bool_arg, _int_arg
 
 # Focal length as a multiple of the width and the baseline of the made-up
 # calibration. Disparities scale with the width, and so does f, so the depths
@@ -97,6 +98,8 @@ def _set_option(o: _core.SynthOptions, name: str, value: Any) -> None:
 def make_calib(width: int, height: int, ndisp: int, gt: np.ndarray | None = None) -> dict:
     """Middlebury calibration of a synthetic scene (focal FOCAL_PER_WIDTH * width,
     principal point at the image centre, baseline BASELINE_MM, doffs 0)."""
+    width, height = _int_arg("make_calib: width", width), _int_arg("make_calib: height", height)
+    ndisp = _int_arg("make_calib: ndisp", ndisp)
     f = FOCAL_PER_WIDTH * width
     cx, cy = (width - 1) / 2.0, (height - 1) / 2.0  # pixel centres are at integers
     cam = np.array([[f, 0.0, cx], [0.0, f, cy], [0.0, 0.0, 1.0]])
@@ -146,14 +149,34 @@ def scene(width: int, height: int, seed: int = 0, **options: Any) -> SynthScene:
 
 # File names of the Middlebury 2014 layout.
 MIDDLEBURY_FILES = ("im0.png", "im1.png", "disp0GT.pfm", "mask0nocc.png", "calib.txt")
+# The right view's ground truth (right_gt=True).
+RIGHT_GT_FILES = ("disp1GT.pfm", "mask1nocc.png")
 
 
-def write_middlebury(s: SynthScene, directory: str | os.PathLike, right_gt: bool = False) -> list[str]:
+def _refuse_existing(directory: str | os.PathLike, right_gt: bool) -> None:
+    """FileExistsError if ``directory`` holds any file write_middlebury would write."""
+    names = MIDDLEBURY_FILES + (RIGHT_GT_FILES if right_gt else ())
+    there = [name for name in names if os.path.lexists(os.path.join(os.fspath(directory), name))]
+    if there:
+        raise FileExistsError(f"write_middlebury: '{os.fspath(directory)}' already holds {', '.join(there)}; "
+                              f"refusing to overwrite them (overwrite=True; on the command line --force)")
+
+
+def write_middlebury(s: SynthScene, directory: str | os.PathLike, right_gt: bool = False,
+                     overwrite: bool = False) -> list[str]:
     """Writes a scene in the Middlebury 2014 layout: im0.png, im1.png,
     disp0GT.pfm, mask0nocc.png (255 visible, 128 occluded), calib.txt; with
-    right_gt also disp1GT.pfm and mask1nocc.png. Returns the paths written."""
+    right_gt also disp1GT.pfm and mask1nocc.png. Returns the paths written.
+
+    The directory is created if missing. If any of those files is there
+    already (a real scene, say), FileExistsError names them and nothing is
+    written, unless ``overwrite=True``."""
     from .io import write_calib, write_image, write_pfm
 
+    right_gt = _bool_arg("write_middlebury: right_gt", right_gt)
+    overwrite = _bool_arg("write_middlebury: overwrite", overwrite)
+    if not overwrite:
+        _refuse_existing(directory, right_gt)
     os.makedirs(directory, exist_ok=True)
     p = {name: os.path.join(os.fspath(directory), name) for name in MIDDLEBURY_FILES}
     write_image(p["im0.png"], s.left)
@@ -163,7 +186,7 @@ def write_middlebury(s: SynthScene, directory: str | os.PathLike, right_gt: bool
     write_calib(p["calib.txt"], s.calib)
     written = [p[name] for name in MIDDLEBURY_FILES]
     if right_gt:
-        extra = {name: os.path.join(os.fspath(directory), name) for name in ("disp1GT.pfm", "mask1nocc.png")}
+        extra = {name: os.path.join(os.fspath(directory), name) for name in RIGHT_GT_FILES}
         write_pfm(extra["disp1GT.pfm"], s.gt_right)
         write_image(extra["mask1nocc.png"], np.where(s.mask_right, 255, 128).astype(np.uint8))
         written += list(extra.values())

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .io import _real_arg
+
 __all__ = ["colorize_disparity", "to_rgb8", "to_grey8", "error_map", "label_colours", "label_overlay",
            "picture_factor", "shrink_picture", "ERROR_COLOURS"]
 
@@ -21,7 +23,8 @@ def colorize_disparity(disp: np.ndarray, vmin: float, vmax: float, cmap: str = "
                         + (f"shape {disp.shape}" if isinstance(disp, np.ndarray) else type(disp).__name__))
     if not np.issubdtype(disp.dtype, np.floating):
         raise TypeError(f"colorize_disparity: dtype {disp.dtype} is not supported; allowed: float32 or float64")
-    vmin, vmax = float(vmin), float(vmax)
+    vmin = _real_arg("colorize_disparity: vmin", vmin, finite=False)
+    vmax = _real_arg("colorize_disparity: vmax", vmax, finite=False)
     if not (np.isfinite(vmin) and np.isfinite(vmax) and vmax > vmin):
         raise ValueError(f"colorize_disparity: need finite vmin < vmax, got vmin={vmin}, vmax={vmax}")
     import matplotlib  # imported here: importing segstereo should not pull in matplotlib

@@ -26,6 +26,8 @@ def register(subparsers) -> None:
     p.add_argument("--height", type=int, default=960)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--keep", metavar="DIR", default=None, help="write the synthetic scene to DIR and keep it")
+    p.add_argument("--force", action="store_true",
+                   help="with --keep: overwrite the scene files DIR already has (default: refuse)")
     p.set_defaults(func=run)
 
 
@@ -37,11 +39,15 @@ def run(args: argparse.Namespace) -> int:
         eval_args = build_parser().parse_args(["eval", "--method", "both", "--jobs", "1", path])
         return _eval.run(eval_args)
 
+    if args.force and not args.keep:
+        raise ValueError("--force goes with --keep DIR (it lets the synthetic scene overwrite DIR's files)")
     if args.scene:
         return evaluate(args.scene)
+    if args.keep and not args.force:
+        _synth._refuse_existing(args.keep, right_gt=False)  # before rendering, not after
     s = _synth.scene(args.width, args.height, args.seed)
     if args.keep:
-        _synth.write_middlebury(s, args.keep)
+        _synth.write_middlebury(s, args.keep, overwrite=args.force)
         print(f"segstereo demo: synthetic {args.width}x{args.height} scene (seed {args.seed}) in {args.keep}")
         return evaluate(args.keep)
     with tempfile.TemporaryDirectory(prefix="segstereo-demo-") as tmp:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import datetime
-import json
 import math
 import shlex
 import sys
@@ -18,6 +17,7 @@ from pathlib import Path
 from typing import Any, Dict, List, Optional, TextIO
 
 from .. import evaluation, profiling
+from ..io import _check_writable_file, _write_json_atomic
 from ..methods import method_info, resolve_methods
 from ..scenes import list_scenes
 
@@ -46,7 +46,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--jobs", "-j", type=int, default=None,
                    help="scenes evaluated in parallel processes (default: all cores; methods run single-threaded "
                         "in each). Parallel jobs share the machine: use --jobs 1 for timing-grade numbers")
-    p.add_argument("--json", metavar="FILE", default=None, help="also write every result to FILE as JSON")
+    p.add_argument("--json", metavar="FILE", default=None,
+                   help="also write every result to FILE as JSON (its folder must exist; non-finite numbers as null)")
     p.add_argument("--report", metavar="OUT_DIR", default=None,
                    help="write results.json, results.csv, report.md and figures into OUT_DIR (docs/REPORTS.md)")
     p.add_argument("--bad-threshold", type=float, default=2.0,
@@ -115,6 +116,8 @@ def run(args: argparse.Namespace, out: Optional[TextIO] = None, err: Optional[Te
         raise ValueError(f"--bad-threshold must be a finite number >= 0, got {args.bad_threshold}")
     if not (math.isfinite(args.figure_max_mp) and args.figure_max_mp > 0):
         raise ValueError(f"--figure-max-mp must be positive, got {args.figure_max_mp}")
+    if args.json:
+        _check_writable_file("--json", args.json)  # before the (long) evaluation, not after it
     methods = resolve_methods(args.method)
     options = _parse_options(args.option, methods)
     scene_dirs = list_scenes(args.path)
@@ -163,9 +166,9 @@ def run(args: argparse.Namespace, out: Optional[TextIO] = None, err: Optional[Te
         print(_row_text(label, m["method"], m["megapixels"], m["seconds"], m["metrics"], label_width, method_width),
               file=out)
     if args.json:
-        with open(args.json, "w") as fh:
-            # NaN (nothing evaluated) becomes null: strict JSON has no NaN.
-            json.dump(_nan_to_none({"rows": rows, "means": means}), fh, indent=2, allow_nan=False)
+        # NaN (nothing evaluated) and inf become null: strict JSON has neither. Written to a
+        # temporary file and renamed over FILE, so a failure leaves an old FILE as it was.
+        _write_json_atomic(args.json, {"rows": rows, "means": means})
     if report_dir is not None:
         from ..report import write_report
 
@@ -185,12 +188,3 @@ def _row_text(label: str, method: str, mp: float, seconds: float, metrics: Optio
     cells = "  ".join(_fmt(metrics[k] if metrics else None, f) for k, _, f in _COLUMNS)
     return f"{label:<{lw}}  {method:<{mw}}  {mp:5.2f}  {seconds:7.2f}  {cells}"
 
-
-def _nan_to_none(x):
-    if isinstance(x, float) and math.isnan(x):
-        return None
-    if isinstance(x, dict):
-        return {k: _nan_to_none(v) for k, v in x.items()}
-    if isinstance(x, list):
-        return [_nan_to_none(v) for v in x]
-    return x

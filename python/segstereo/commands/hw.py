@@ -14,9 +14,8 @@ import os
 import sys
 from typing import Any, Dict, List
 
-import numpy as np
-
 from .. import hw as _hw
+from ..io import _json_safe
 
 
 def register(subparsers) -> None:
@@ -103,20 +102,19 @@ def _overrides(args: argparse.Namespace) -> Dict[str, Any]:
     return out
 
 
-def _jsonable(v: Any) -> Any:
+def _drop_segments(v: Any) -> Any:
     if isinstance(v, dict):
-        return {k: _jsonable(x) for k, x in v.items() if k not in ("left_segments", "right_segments")}
+        return {k: _drop_segments(x) for k, x in v.items() if k not in ("left_segments", "right_segments")}
     if isinstance(v, (list, tuple)):
-        return [_jsonable(x) for x in v]
-    if isinstance(v, np.ndarray):
-        return v.tolist()
-    if isinstance(v, (np.integer,)):
-        return int(v)
-    if isinstance(v, (np.floating,)):
-        return float(v)
-    if isinstance(v, float) and not np.isfinite(v):
-        return None
+        return [_drop_segments(x) for x in v]
     return v
+
+
+def _jsonable(v: Any) -> Any:
+    """The report without the per-segment tables, as strict JSON values: numpy
+    scalars and arrays as Python ones, every non-finite float (Python or numpy,
+    in arrays too) as None."""
+    return _json_safe(_drop_segments(v))
 
 
 def _load_pair(inputs: List[str]):
@@ -139,7 +137,7 @@ def _table(args: argparse.Namespace, preset_kw: Dict[str, Any]) -> int:
     log = (lambda m: print(m, file=sys.stderr, flush=True)) if args.simulate else None
     rows = _hw.standard_table(mode=mode, workload=args.workload, log=log, **preset_kw)
     if args.json:
-        print(json.dumps(_jsonable([dict(r, report=r["report"]) for r in rows]), indent=1))
+        print(json.dumps(_jsonable([dict(r, report=r["report"]) for r in rows]), indent=1, allow_nan=False))
         return 0
     how = ("simulated clock by clock on a synthetic scene of each size (segstereo.synth.scene, seed 1)"
            if args.simulate else "analytic estimate with the default scene statistics (docs/HARDWARE.md)")
@@ -183,7 +181,7 @@ def run(args: argparse.Namespace) -> int:
         report = _hw.simulate(left, right, preset=preset, ppc=args.ppc, clock=args.clock, workload=args.workload,
                               **overrides)
     if args.json:
-        print(json.dumps(_jsonable(report), indent=1))
+        print(json.dumps(_jsonable(report), indent=1, allow_nan=False))
     else:
         print(_hw.format_report(report))
     return 0

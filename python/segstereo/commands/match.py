@@ -7,13 +7,14 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import time
 
 import numpy as np
 
 from .. import io as _io
 from .. import viz
-from ..matching import PRESETS, match, option_names
+from ..matching import PRESETS, make_options, match
 from ..methods import parse_option_value
 
 
@@ -34,7 +35,8 @@ def register(subparsers) -> None:
                         "the range is counted in edges/segments); read from --calib if given")
     p.add_argument("--min-disparity", type=float, default=0.0, help="smallest disparity searched (pixels)")
     p.add_argument("--calib", metavar="calib.txt", default=None,
-                   help="Middlebury calib.txt: its ndisp bounds the search unless --ndisp is given")
+                   help="Middlebury calib.txt: its ndisp bounds the search unless --ndisp is given; its width and "
+                        "height must be the images' size")
     p.add_argument("--range", nargs=2, type=float, metavar=("VMIN", "VMAX"), default=None,
                    help="colour range of --png (default: the search range, else the finite min..max)")
     p.add_argument("--preset", choices=list(PRESETS), default="accurate",
@@ -54,21 +56,71 @@ def _parse_options(items: list[str]) -> dict:
         if "=" not in item:
             raise ValueError(f"-O expects NAME=VALUE, got {item!r}")
         name, value = item.split("=", 1)
+        if name in _BOUND_FLAGS:
+            raise ValueError(f"-O {name}: set the search range with {_BOUND_FLAGS[name]}")
         if name not in defaults:
-            raise ValueError(f"unknown matcher option {name!r}; allowed: {', '.join(option_names())}")
+            raise ValueError(f"unknown matcher option {name!r}; allowed: {', '.join(sorted(defaults))}")
         out[name] = parse_option_value(name, defaults[name], value)
     return out
 
 
+# Matcher options that -O does not take: their own flags set them.
+_BOUND_FLAGS = {"max_disparity": "--ndisp (or --calib)", "min_disparity": "--min-disparity"}
+
+# Extensions write_image takes for an RGB picture.
+_PICTURE_EXTENSIONS = (".png", ".ppm")
+
+
+def _same_file(a: str, b: str) -> bool:
+    """Whether paths a and b name the same file (links and hard links too)."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:  # one does not exist (yet): compare the resolved paths
+        return os.path.normcase(os.path.realpath(a)) == os.path.normcase(os.path.realpath(b))
+
+
+def _check_paths(args: argparse.Namespace) -> None:
+    """Output paths that would destroy an input or each other, before any work."""
+    outputs = [("-o", args.output)] + ([("--png", args.png)] if args.png else [])
+    for flag, path in outputs:
+        inputs = [("LEFT", args.left), ("RIGHT", args.right)] + ([("--calib", args.calib)] if args.calib else [])
+        for what, src in inputs:
+            if _same_file(path, src):
+                raise ValueError(f"{flag} '{path}' is the same file as the {what} input '{src}'; it would be "
+                                 f"overwritten")
+    if args.png and _same_file(args.output, args.png):
+        raise ValueError(f"-o and --png name the same file '{args.output}'; give two different paths")
+
+
 def run(args: argparse.Namespace) -> int:
     options = _parse_options(args.option)
+    # Everything that can be checked without the images, before reading them
+    # and long before any output file is replaced.
+    if args.png:
+        ext = os.path.splitext(args.png)[1].lower()
+        if ext not in _PICTURE_EXTENSIONS:
+            raise ValueError(f"--png '{args.png}': extension '{ext}' is not supported for the colour picture; "
+                             f"allowed: {', '.join(_PICTURE_EXTENSIONS)}")
+    if args.range:
+        vmin, vmax = args.range
+        if not (math.isfinite(vmin) and math.isfinite(vmax) and vmax > vmin):
+            raise ValueError(f"--range must be finite with VMAX > VMIN, got {vmin:g} {vmax:g}")
+    _check_paths(args)
     ndisp = args.ndisp
-    if ndisp is None and args.calib:
-        ndisp = float(_io.read_calib(args.calib)["ndisp"])
+    calib = _io.read_calib(args.calib) if args.calib else None
+    if ndisp is None and calib is not None:
+        ndisp = float(calib["ndisp"])
+    options.setdefault("preset", args.preset)
+    make_options(ndisp=ndisp, min_disparity=args.min_disparity, **options)  # bad values fail before the reads
     left = _io.read_image(args.left)
     right = _io.read_image(args.right)
+    if calib is not None:
+        h, w = left.shape[:2]
+        if (calib["width"], calib["height"]) != (w, h):
+            # Its ndisp is for its own resolution: wrong for these images.
+            raise ValueError(f"--calib '{args.calib}' is for {calib['width']}x{calib['height']} images but "
+                             f"LEFT '{args.left}' is {w}x{h}")
     t0 = time.perf_counter()
-    options.setdefault("preset", args.preset)
     res = match(left, right, ndisp=ndisp, min_disparity=args.min_disparity, **options)
     seconds = time.perf_counter() - t0
     _io.write_pfm(args.output, res.disparity)
@@ -80,8 +132,8 @@ def run(args: argparse.Namespace) -> int:
         else:
             finite = res.disparity[np.isfinite(res.disparity)]
             vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
-        if not (math.isfinite(vmin) and math.isfinite(vmax) and vmax > vmin):
-            raise ValueError(f"--range must be finite with VMAX > VMIN, got {vmin} {vmax}")
+        if not vmax > vmin:  # a constant map, or an ndisp below float resolution: a range that holds it
+            vmax = vmin + max(1.0, abs(vmin) * 1e-6)
         _io.write_image(args.png, viz.colorize_disparity(res.disparity, vmin, vmax))
     h, w = res.disparity.shape
     valid = 100.0 * float(np.isfinite(res.disparity).mean())

@@ -28,6 +28,8 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed (scene, textures, noise)")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="output directory (created if missing)")
     p.add_argument("--right-gt", action="store_true", help="also write disp1GT.pfm and mask1nocc.png (right view)")
+    p.add_argument("--force", action="store_true",
+                   help="overwrite those files if DIR already has them (default: refuse, it may hold a real scene)")
     g = p.add_argument_group("scene options (SynthOptions fields)")
     for name, default in _synth.OPTIONS.items():
         if name in _EXPLICIT:
@@ -46,10 +48,12 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     options = {name: getattr(args, name) for name in _synth.OPTIONS if name not in _EXPLICIT}
+    if not args.force:
+        _synth._refuse_existing(args.output, right_gt=args.right_gt)  # before rendering, not after
     t0 = time.perf_counter()
     s = _synth.scene(args.width, args.height, args.seed, **options)
     t1 = time.perf_counter()
-    written = _synth.write_middlebury(s, args.output, right_gt=args.right_gt)
+    written = _synth.write_middlebury(s, args.output, right_gt=args.right_gt, overwrite=args.force)
     t2 = time.perf_counter()
     print(
         f"segstereo synth: {s.width}x{s.height} seed {args.seed}, ndisp {s.ndisp}, "
