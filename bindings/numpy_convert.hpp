@@ -4,9 +4,14 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <cstring>
+#include <limits>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
+#include "segstereo/errors.hpp"
 #include "segstereo/image.hpp"
 
 namespace segstereo::py_bind {
@@ -62,6 +67,72 @@ py::array_t<T> ToNumpy(Image<T>&& image) {
 
 // Converts segstereo exceptions to ValueError / TypeError / OSError.
 void RegisterExceptions(py::module_& m);
+
+// ---------------------------------------------------------------------------
+// Option fields with strict setters. pybind11's own conversion would take
+// lr_check=0.5 as true, sampled_rows=True as 1 and (for an int field) a
+// numpy float32 truncated; an options struct takes none of these.
+
+// numpy's bool (numpy.bool, numpy 1: numpy.bool_) is no subclass of Python's.
+inline bool IsBoolLike(const py::handle& v) {
+  const char* type = Py_TYPE(v.ptr())->tp_name;
+  return PyBool_Check(v.ptr()) || std::strcmp(type, "numpy.bool") == 0 || std::strcmp(type, "numpy.bool_") == 0;
+}
+
+// A Python value for the field `what` ("MatcherOptions.threads"): a bool
+// field takes True/False (numpy bools too), an integer field an int (numpy
+// integers too) but no bool or float, a floating-point field a real number
+// but no bool. TypeError otherwise; ValueError (InvalidArgument) for an int
+// the field cannot hold.
+template <class T>
+T StrictOption(const py::handle& v, const std::string& what) {
+  auto got = [&] {
+    return std::string(py::str(py::type::handle_of(v).attr("__name__"))) + " (" + std::string(py::repr(v)) + ")";
+  };
+  py::detail::make_caster<T> caster;
+  if constexpr (std::is_same_v<T, bool>) {
+    if (!IsBoolLike(v) || !caster.load(v, false)) throw py::type_error(what + " must be a bool, got " + got());
+  } else if constexpr (std::is_integral_v<T>) {
+    if (IsBoolLike(v) || !(PyLong_Check(v.ptr()) || PyIndex_Check(v.ptr())))
+      throw py::type_error(what + " must be an int, got " + got());
+    if (!caster.load(v, false))
+      throw InvalidArgument(what + " = " + std::string(py::repr(v)) + " is out of range; allowed: [" +
+                            std::to_string(std::numeric_limits<T>::min()) + ", " +
+                            std::to_string(std::numeric_limits<T>::max()) + "]");
+  } else {
+    static_assert(std::is_floating_point_v<T>);
+    if (IsBoolLike(v) || !caster.load(v, true)) throw py::type_error(what + " must be a real number, got " + got());
+  }
+  return py::detail::cast_op<T>(std::move(caster));
+}
+
+// py::class_ for an options struct: field() binds a data member like
+// def_readwrite, with StrictOption's setter for bool and number fields
+// (others, such as nested structs, strings and enums, as def_readwrite).
+template <class T>
+class OptionsClass : public py::class_<T> {
+ public:
+  using py::class_<T>::class_;
+
+  template <class C, class D, class... Extra>
+  OptionsClass& field(const char* name, D C::*member, const Extra&... extra) {
+    if constexpr (std::is_arithmetic_v<D>) {
+      const std::string what = std::string(py::str(this->attr("__name__"))) + "." + name;
+      this->def_property(
+          name, [member](const T& o) { return o.*member; },
+          [member, what](T& o, const py::handle& v) { o.*member = StrictOption<D>(v, what); }, extra...);
+    } else {
+      this->def_readwrite(name, member, extra...);
+    }
+    return *this;
+  }
+  // def() as py::class_'s, returning this type so that field() chains after it.
+  template <class... Args>
+  OptionsClass& def(Args&&... args) {
+    py::class_<T>::def(std::forward<Args>(args)...);
+    return *this;
+  }
+};
 
 #pragma GCC visibility pop
 

@@ -136,22 +136,22 @@ PixelType DtypeName(const std::string& name) {
 }  // namespace
 
 void BindSegment(py::module_& m) {
-  py::class_<SegmenterOptions>(m, "SegmenterOptions",
-                               "Options of the line-wise segmenter (see segmenter.hpp and docs/SEGMENTER.md).")
+  OptionsClass<SegmenterOptions>(m, "SegmenterOptions",
+                                 "Options of the line-wise segmenter (see segmenter.hpp and docs/SEGMENTER.md).")
       .def(py::init<>())
-      .def_readwrite("colour", &SegmenterOptions::colour)
-      .def_readwrite("smoothing", &SegmenterOptions::smoothing)
-      .def_readwrite("run_threshold", &SegmenterOptions::run_threshold)
-      .def_readwrite("step_threshold", &SegmenterOptions::step_threshold)
-      .def_readwrite("link_threshold", &SegmenterOptions::link_threshold)
-      .def_readwrite("absorb_transitions", &SegmenterOptions::absorb_transitions)
-      .def_readwrite("connectivity", &SegmenterOptions::connectivity)
-      .def_readwrite("edge_samples", &SegmenterOptions::edge_samples)
-      .def_readwrite("min_segment_area", &SegmenterOptions::min_segment_area)
-      .def_readwrite("neighbours", &SegmenterOptions::neighbours)
-      .def_readwrite("keep_spans", &SegmenterOptions::keep_spans)
-      .def_readwrite("second_moments", &SegmenterOptions::second_moments)
-      .def_readwrite("input_max", &SegmenterOptions::input_max)
+      .field("colour", &SegmenterOptions::colour)
+      .field("smoothing", &SegmenterOptions::smoothing)
+      .field("run_threshold", &SegmenterOptions::run_threshold)
+      .field("step_threshold", &SegmenterOptions::step_threshold)
+      .field("link_threshold", &SegmenterOptions::link_threshold)
+      .field("absorb_transitions", &SegmenterOptions::absorb_transitions)
+      .field("connectivity", &SegmenterOptions::connectivity)
+      .field("edge_samples", &SegmenterOptions::edge_samples)
+      .field("min_segment_area", &SegmenterOptions::min_segment_area)
+      .field("neighbours", &SegmenterOptions::neighbours)
+      .field("keep_spans", &SegmenterOptions::keep_spans)
+      .field("second_moments", &SegmenterOptions::second_moments)
+      .field("input_max", &SegmenterOptions::input_max)
       .def("check", &SegmenterOptions::Check, "Raises ValueError naming the first field out of range.")
       .def_property_readonly_static("fields", [](py::object) {
         return std::vector<std::string>{"colour",         "smoothing",          "run_threshold",

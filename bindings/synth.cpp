@@ -19,11 +19,11 @@ namespace {
 // Field table of SynthOptions: one line per field binds it and lists it in
 // SynthOptions.FIELDS (the Python wrapper validates option names against it).
 struct FieldBinder {
-  py::class_<SynthOptions>& cls;
+  OptionsClass<SynthOptions>& cls;
   py::list names;
   template <class T>
   FieldBinder& operator()(const char* name, T SynthOptions::*member, const char* doc) {
-    cls.def_readwrite(name, member, doc);
+    cls.field(name, member, doc);
     names.append(name);
     return *this;
   }
@@ -58,8 +58,8 @@ py::dict SceneToDict(SynthScene&& scene) {
 }  // namespace
 
 void BindSynth(py::module_& m) {
-  py::class_<SynthOptions> cls(m, "SynthOptions",
-                               "Options of a synthetic scene; see segstereo/synth.hpp for units and ranges.");
+  OptionsClass<SynthOptions> cls(m, "SynthOptions",
+                                 "Options of a synthetic scene; see segstereo/synth.hpp for units and ranges.");
   cls.def(py::init<>());
   FieldBinder bind{cls, py::list()};
   bind("width", &SynthOptions::width, "image width, pixels, >= 16")

@@ -85,6 +85,9 @@ def downsample_disparity(disp: np.ndarray, factor: int = 2) -> np.ndarray:
     _reject_masked_arrays("downsample_disparity", disp=disp)
     if disp.ndim != 2:
         raise TypeError(f"downsample_disparity: expected a 2-D (H, W) array, got shape {disp.shape}")
+    if disp.dtype.kind == "f" and disp.dtype.itemsize == 4 and not disp.dtype.isnative:
+        raise TypeError(f"downsample_disparity: float32 of non-native byte order ({disp.dtype.str}) is not "
+                        f"supported; convert it with disp.astype(np.float32)")
     if disp.dtype != np.float32:
         raise TypeError(f"downsample_disparity: dtype {disp.dtype} is not supported; allowed: float32")
     if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:

@@ -17,6 +17,13 @@ namespace {
 // Calibration files are a few hundred bytes; anything this large is not one.
 constexpr std::uint64_t kMaxCalibBytes = 1 << 20;
 
+// The keys MiddleburyCalib has fields for; every other key is an extra.
+const std::set<std::string>& KnownCalibKeys() {
+  static const std::set<std::string> known = {"cam0", "cam1", "doffs", "baseline", "width", "height",
+                                              "ndisp", "isint", "vmin", "vmax", "dyavg", "dymax"};
+  return known;
+}
+
 std::string Trim(const std::string& s) {
   const char* ws = " \t\r\n\v\f";
   const std::size_t b = s.find_first_not_of(ws);
@@ -110,9 +117,26 @@ void MiddleburyCalib::Check() const {
   if (vmax) finite("vmax", *vmax);
   if (dyavg) finite("dyavg", *dyavg);
   if (dymax) finite("dymax", *dymax);
+  // Extra keys must read back as they are (ParseMiddleburyCalib): the reader
+  // trims keys and values, skips lines starting with '#' and refuses a key
+  // seen twice.
+  std::set<std::string> seen;
   for (const auto& [k, v] : extra) {
-    if (k.empty() || k.find_first_of("=\n\r") != std::string::npos || v.find_first_of("\n\r") != std::string::npos)
-      throw InvalidArgument("MiddleburyCalib: extra key '" + k + "' must be non-empty, without '=' or line breaks");
+    const std::string where = "MiddleburyCalib: extra key '" + k + "'";
+    if (Trim(k).empty()) throw InvalidArgument(where + " is empty (or only whitespace); a key must have a name");
+    if (k.find_first_of("=\n\r") != std::string::npos)
+      throw InvalidArgument(where + " contains '=' or a line break; allowed: neither");
+    if (Trim(k) != k)
+      throw InvalidArgument(where + " has leading or trailing whitespace, which reading drops; allowed: none");
+    if (k[0] == '#') throw InvalidArgument(where + " starts with '#', so the line would read back as a comment");
+    if (KnownCalibKeys().count(k))
+      throw InvalidArgument(where + " is a key with its own field; set the field, not an extra key");
+    if (!seen.insert(k).second) throw InvalidArgument(where + " appears twice; a key may appear once");
+    if (v.find_first_of("\n\r") != std::string::npos)
+      throw InvalidArgument(where + ": the value contains a line break; allowed: none");
+    if (Trim(v) != v)
+      throw InvalidArgument(where + ": the value '" + v +
+                            "' has leading or trailing whitespace, which reading drops; allowed: none");
   }
 }
 
@@ -169,10 +193,8 @@ MiddleburyCalib ParseMiddleburyCalib(const std::string& text, const std::string&
   c.vmax = optional_number("vmax");
   c.dyavg = optional_number("dyavg");
   c.dymax = optional_number("dymax");
-  static const std::set<std::string> kKnown = {"cam0", "cam1", "doffs", "baseline", "width", "height",
-                                               "ndisp", "isint", "vmin", "vmax", "dyavg", "dymax"};
   for (const std::string& key : order)
-    if (!kKnown.count(key)) c.extra.emplace_back(key, values[key]);
+    if (!KnownCalibKeys().count(key)) c.extra.emplace_back(key, values[key]);
   return c;
 }
 

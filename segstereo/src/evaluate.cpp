@@ -1,6 +1,7 @@
 #include "segstereo/evaluate.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -34,6 +35,33 @@ std::size_t QuantileRank(int percent, std::size_t n) {
   return (static_cast<std::size_t>(percent) * n + 99) / 100;  // 1-based
 }
 
+// Only 255 is evaluated, so a mask in another convention (0/1, or
+// interpolated values) would silently evaluate too little or nothing.
+void CheckMaskValues(const ImageView& mask) {
+  std::array<std::int64_t, 256> count{};
+  for (int y = 0; y < mask.height; ++y) {
+    const std::uint8_t* row = mask.row<std::uint8_t>(y);
+    for (int x = 0; x < mask.width; ++x) ++count[row[x]];
+  }
+  std::string found;
+  int listed = 0, other = 0;
+  for (std::size_t v = 0; v < count.size(); ++v) {
+    const std::int64_t c = count[v];
+    if (v == 0 || v == 128 || v == 255 || c == 0) continue;
+    if (listed < 8) {
+      found += (listed ? ", " : "") + std::to_string(v) + " (" + std::to_string(c) + (c == 1 ? " pixel)" : " pixels)");
+      ++listed;
+    } else {
+      ++other;
+    }
+  }
+  if (listed == 0) return;
+  if (other) found += " and " + std::to_string(other) + " other values";
+  throw InvalidArgument("Evaluate: mask holds " + found +
+                        "; allowed: 255 = evaluate, 0 or 128 = skip (Middlebury's mask0nocc: 0 no gt, 128 "
+                        "occluded); scale a 0/1 mask by 255 (Python: or pass a bool mask)");
+}
+
 }  // namespace
 
 EvalResult Evaluate(const ImageView& disparity, const ImageView& gt, const ImageView& mask,
@@ -48,6 +76,7 @@ EvalResult Evaluate(const ImageView& disparity, const ImageView& gt, const Image
       throw TypeMismatch("Evaluate: mask is " + mask.Describe() + "; allowed: uint8 with 1 channel (255 = evaluate)");
     if (mask.empty()) throw InvalidArgument("Evaluate: mask is empty");
     RequireSameSize(disparity, mask, "disparity", "mask");
+    CheckMaskValues(mask);
   }
   const double factor = options.full_resolution_units ? 1.0 / options.scale : 1.0;
 

@@ -1,6 +1,7 @@
 #include "segstereo/io.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -11,6 +12,10 @@
 #include <fstream>
 #include <limits>
 #include <vector>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -48,14 +53,92 @@ std::vector<char> ReadFileBytes(const std::string& path, const char* what, std::
   return bytes;
 }
 
+namespace {
+
+// Writes all of [data, data + size) to fd; false with errno set on failure.
+bool WriteAll(int fd, const char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd, data, size);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    data += n;
+    size -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+std::string ErrnoText(int err) { return std::strerror(err); }
+
+}  // namespace
+
+void WriteFileBytes(const std::string& path, const char* what, const std::string& header, const char* body,
+                    std::size_t body_size) {
+  const std::string where = std::string(what) + ": cannot write '" + path + "': ";
+  // Through a symbolic link, the file it points to is written (the link
+  // stays), also when that file does not exist yet.
+  fs::path target = path;
+  std::error_code ec;
+  for (int hops = 0; hops < 40 && fs::is_symlink(fs::symlink_status(target, ec)); ++hops) {
+    const fs::path to = fs::read_symlink(target, ec);
+    if (ec) break;
+    target = to.is_absolute() ? to : target.parent_path() / to;
+  }
+  struct stat st {};
+  const bool exists = ::stat(target.c_str(), &st) == 0;
+  if (exists && S_ISDIR(st.st_mode)) throw IoError(where + "it is a directory, not a file");
+  auto write_in_place = [&](int flags) {
+    const int fd = ::open(target.c_str(), O_WRONLY | O_CLOEXEC | flags);
+    if (fd < 0) throw IoError(where + ErrnoText(errno));
+    const bool ok = WriteAll(fd, header.data(), header.size()) && WriteAll(fd, body, body_size);
+    const int err = errno;
+    if (::close(fd) != 0 || !ok) throw IoError(where + ErrnoText(ok ? errno : err));
+  };
+  // A device or pipe (/dev/stdout, a FIFO) has no old contents to keep and
+  // must not be replaced by a file: written directly.
+  if (exists && !S_ISREG(st.st_mode)) return write_in_place(0);
+  // As opening it for writing would, refuse a target we may not write.
+  if (exists && ::access(target.c_str(), W_OK) != 0) throw IoError(where + ErrnoText(errno));
+
+  // The new contents go to a temporary file in the same directory, which
+  // then replaces the target in one rename: a failed write (full disk, file
+  // size limit) leaves the old file as it was, never a truncated one.
+  // The name is unique among the process's writers (pid, counter) and short
+  // enough for any file name length limit.
+  static std::atomic<std::uint64_t> counter{0};
+  const std::string name = target.filename().string();
+  const std::string suffix = ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter.fetch_add(1));
+  const fs::path tmp = target.parent_path() / ("." + name.substr(0, 200) + suffix);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd < 0) {
+    const int err = errno;
+    // A writable file in a directory we may not add to: overwritten in place
+    // as before (without the protection; refusing would be a new failure).
+    if (err == EACCES && exists) return write_in_place(O_TRUNC);
+    const std::string dir = target.parent_path().empty() ? std::string(".") : target.parent_path().string();
+    throw IoError(where + ErrnoText(err) +
+                  (err == ENOENT   ? " (the directory '" + dir + "' does not exist)"
+                   : err == ENOTDIR ? " (a part of the directory '" + dir + "' is not a directory)"
+                                    : std::string()));
+  }
+  auto fail = [&](int err, const char* step) {
+    ::unlink(tmp.c_str());
+    throw IoError(where + step + ErrnoText(err));
+  };
+  if (exists) (void)::fchmod(fd, st.st_mode & 07777);  // the old file's permissions, as overwriting keeps them
+  if (!WriteAll(fd, header.data(), header.size()) || !WriteAll(fd, body, body_size)) {
+    const int err = errno;
+    ::close(fd);
+    fail(err, "");
+  }
+  if (::close(fd) != 0) fail(errno, "");
+  if (::rename(tmp.c_str(), target.c_str()) != 0) fail(errno, "replacing it failed: ");
+}
+
 void WriteFileBytes(const std::string& path, const char* what, const std::string& header,
                     const std::vector<char>& body) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw IoError(std::string(what) + ": cannot open '" + path + "' for writing");
-  out.write(header.data(), static_cast<std::streamsize>(header.size()));
-  out.write(body.data(), static_cast<std::streamsize>(body.size()));
-  out.close();
-  if (!out) throw IoError(std::string(what) + ": error writing '" + path + "'");
+  WriteFileBytes(path, what, header, body.data(), body.size());
 }
 
 }  // namespace detail
@@ -196,10 +279,25 @@ Image<float> ReadPfm(const std::string& path) {
     throw FormatError(where + "truncated: the header says " + dims + " floats (" + need +
                       ") but the file has only " + std::to_string(available) + " bytes after the header");
   }
-  if (available > expected)
-    throw FormatError(where + std::to_string(available - expected) + " unexpected bytes after the " +
-                      std::to_string(expected) + " bytes of data the header (" + dims +
-                      ") announces; the header's size is probably wrong");
+  if (available > expected) {
+    // PFM allows nothing between the scale line and the data. Extra bytes
+    // that are a line of text there (a comment some writers add) are named
+    // as such; otherwise the header's size is the likely culprit.
+    const std::uint64_t extra = available - expected;
+    const char* text = head.data() + data_offset;
+    const std::size_t in_head = head.size() - std::min<std::size_t>(head.size(), data_offset);
+    bool is_text = extra <= in_head;
+    for (std::size_t k = 0; is_text && k < extra; ++k)
+      is_text = std::isprint(static_cast<unsigned char>(text[k])) || HeaderTokenizer::IsSpace(text[k]);
+    if (is_text && (text[0] == '#' || text[extra - 1] == '\n' || text[extra - 1] == '\r')) {
+      std::string line(text, static_cast<std::size_t>(std::min<std::uint64_t>(extra, 40)));
+      line = line.substr(0, line.find_first_of("\r\n"));
+      throw FormatError(where + "comment or extra text after the scale line ('" + line + "', " +
+                        std::to_string(extra) + " bytes); the pixel data must follow the scale line directly");
+    }
+    throw FormatError(where + std::to_string(extra) + " unexpected bytes after the " + std::to_string(expected) +
+                      " bytes of data the header (" + dims + ") announces; the header's size is probably wrong");
+  }
 
   Image<float> image(width, height, channels);
   const std::size_t row_samples = static_cast<std::size_t>(width) * static_cast<std::size_t>(channels);
@@ -273,6 +371,20 @@ std::string Lowercase(std::string s) {
   return s;
 }
 
+// Encodes in memory, then writes as every writer here does (a failed write
+// leaves the old file; cv::imwrite would truncate it first).
+void EncodeAndWrite(const std::string& path, const char* what, const std::string& ext, const cv::Mat& mat) {
+  std::vector<uchar> bytes;
+  bool ok = false;
+  try {
+    ok = cv::imencode(ext, mat, bytes);
+  } catch (const cv::Exception& e) {
+    throw IoError(std::string(what) + ": '" + path + "': cannot encode the image: " + e.what());
+  }
+  if (!ok) throw IoError(std::string(what) + ": '" + path + "': cannot encode the image as " + ext);
+  detail::WriteFileBytes(path, what, std::string(), reinterpret_cast<const char*>(bytes.data()), bytes.size());
+}
+
 }  // namespace
 
 ReadMode ParseReadMode(const std::string& name) {
@@ -336,13 +448,7 @@ void WriteImage(const std::string& path, const ImageView& image) {
   for (int y = 0; y < image.height; ++y) std::memcpy(mat.ptr(y), image.row<std::uint8_t>(y), row_bytes);
   if (c == 3) cv::cvtColor(mat, mat, cv::COLOR_RGB2BGR);
   if (c == 4) cv::cvtColor(mat, mat, cv::COLOR_RGBA2BGRA);
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, mat);
-  } catch (const cv::Exception& e) {
-    throw IoError(where + "cannot write: " + e.what());
-  }
-  if (!ok) throw IoError(where + "cannot write the file (does the directory exist and is it writable?)");
+  EncodeAndWrite(path, "WriteImage", ext, mat);
 }
 
 // ---------------------------------------------------------------------------
@@ -395,13 +501,7 @@ void WriteKittiDisparity(const std::string& path, const ImageView& disparity) {
       dst[x] = static_cast<std::uint16_t>(v == 0 ? 1 : v);
     }
   }
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, mat);
-  } catch (const cv::Exception& e) {
-    throw IoError(where + "cannot write: " + e.what());
-  }
-  if (!ok) throw IoError(where + "cannot write the file (does the directory exist, does the name end in .png?)");
+  EncodeAndWrite(path, "WriteKittiDisparity", ".png", mat);
 }
 
 }  // namespace segstereo

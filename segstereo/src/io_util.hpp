@@ -1,6 +1,7 @@
 // Private file helpers shared by io.cpp and calib.cpp (not installed).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -17,7 +18,12 @@ void RequireReadableFile(const std::string& path, const char* what);
 // that large is not what the caller expects, and must not be read whole).
 std::vector<char> ReadFileBytes(const std::string& path, const char* what, std::uint64_t max_bytes);
 
-// Writes header then body; IoError naming `path` on failure.
+// Writes header then body as the new contents of `path`: into a temporary
+// file beside it, renamed over it once complete, so a failure (IoError naming
+// `path` and the reason) leaves an existing file unchanged and no temporary
+// behind. A target that is a device or pipe is written directly.
+void WriteFileBytes(const std::string& path, const char* what, const std::string& header, const char* body,
+                    std::size_t body_size);
 void WriteFileBytes(const std::string& path, const char* what, const std::string& header,
                     const std::vector<char>& body);
 

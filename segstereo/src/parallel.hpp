@@ -1,6 +1,9 @@
 // Deterministic fork-join helpers (internal). Work is split into fixed
 // pieces whose results do not depend on the thread count; exceptions thrown
-// by any piece reach the caller.
+// by any piece reach the caller. Starting a thread can fail (the process's
+// thread or memory limits): the helpers then join the threads they started
+// (a joinable std::thread destroyed would std::terminate the process) and
+// throw std::system_error saying which thread could not start.
 #pragma once
 
 #include <algorithm>
@@ -11,10 +14,49 @@
 #include <functional>
 #include <mutex>
 #include <exception>
+#include <string>
+#include <system_error>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace segstereo::detail {
+
+// The error for a thread that could not start: `index` (1-based) of `count`
+// threads in all, the caller's included.
+inline std::system_error ThreadStartError(const std::system_error& e, std::size_t index, std::size_t count) {
+  return std::system_error(e.code(), "could not start thread " + std::to_string(index) + " of " +
+                                         std::to_string(count) +
+                                         " (the process's thread or memory limits allow fewer; use fewer threads)");
+}
+
+// Threads that are joined when this goes out of scope, also when an
+// exception leaves the scope (a started piece may still be running then).
+class JoinedThreads {
+ public:
+  explicit JoinedThreads(std::size_t capacity) { threads_.reserve(capacity); }
+  JoinedThreads(const JoinedThreads&) = delete;
+  JoinedThreads& operator=(const JoinedThreads&) = delete;
+  ~JoinedThreads() { Join(); }
+
+  // Starts f on a new thread, thread `index` of `count` for the error
+  // message (ThreadStartError) if it cannot start.
+  template <class F>
+  void Start(F&& f, std::size_t index, std::size_t count) {
+    try {
+      threads_.emplace_back(std::forward<F>(f));
+    } catch (const std::system_error& e) {
+      throw ThreadStartError(e, index, count);
+    }
+  }
+  void Join() {
+    for (std::thread& t : threads_)
+      if (t.joinable()) t.join();
+  }
+
+ private:
+  std::vector<std::thread> threads_;
+};
 
 // Runs a() and b(), on two threads when `parallel`.
 template <class A, class B>
@@ -25,13 +67,18 @@ void RunPair(bool parallel, A&& a, B&& b) {
     return;
   }
   std::exception_ptr err;
-  std::thread th([&] {
-    try {
-      b();
-    } catch (...) {
-      err = std::current_exception();
-    }
-  });
+  std::thread th;
+  try {
+    th = std::thread([&] {
+      try {
+        b();
+      } catch (...) {
+        err = std::current_exception();
+      }
+    });
+  } catch (const std::system_error& e) {
+    throw ThreadStartError(e, 2, 2);
+  }
   try {
     a();
   } catch (...) {
@@ -42,31 +89,35 @@ void RunPair(bool parallel, A&& a, B&& b) {
   if (err) std::rethrow_exception(err);
 }
 
-// Calls fn(begin, end, piece) over [0, n) split into `threads` contiguous pieces.
+// Calls fn(begin, end, piece) over [0, n) split into min(threads, n)
+// contiguous pieces (never more threads than items).
 template <class F>
 void ParallelFor(int threads, std::size_t n, F&& fn) {
-  const std::size_t pieces = std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(threads), n));
+  const std::size_t pieces =
+      std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(std::max(threads, 1)), n));
   if (pieces == 1) {
     fn(std::size_t{0}, n, std::size_t{0});
     return;
   }
-  std::vector<std::thread> pool;
   std::vector<std::exception_ptr> errors(pieces);
   const std::size_t chunk = (n + pieces - 1) / pieces;
+  JoinedThreads pool(pieces - 1);  // after `errors`: joined before it goes
   for (std::size_t p = 1; p < pieces; ++p)
-    pool.emplace_back([&, p] {
-      try {
-        fn(std::min(n, p * chunk), std::min(n, (p + 1) * chunk), p);
-      } catch (...) {
-        errors[p] = std::current_exception();
-      }
-    });
+    pool.Start(
+        [&, p] {
+          try {
+            fn(std::min(n, p * chunk), std::min(n, (p + 1) * chunk), p);
+          } catch (...) {
+            errors[p] = std::current_exception();
+          }
+        },
+        p + 1, pieces);
   try {
     fn(std::size_t{0}, std::min(n, chunk), std::size_t{0});
   } catch (...) {
     errors[0] = std::current_exception();
   }
-  for (auto& t : pool) t.join();
+  pool.Join();
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
 }
@@ -79,16 +130,23 @@ void ParallelFor(int threads, std::size_t n, F&& fn) {
 // result (the callers write only to the item's own slots).
 class Team {
  public:
+  // If a thread cannot start, the ones started are stopped and joined, and
+  // std::system_error (ThreadStartError) leaves the constructor.
   explicit Team(int threads) : size_(std::max(1, threads)) {
-    for (int t = 1; t < size_; ++t) pool_.emplace_back([this, t] { Work(t); });
+    pool_.reserve(static_cast<std::size_t>(size_ - 1));
+    try {
+      for (int t = 1; t < size_; ++t) pool_.emplace_back([this, t] { Work(t); });
+    } catch (const std::system_error& e) {
+      Stop();
+      throw ThreadStartError(e, pool_.size() + 2, static_cast<std::size_t>(size_));
+    } catch (...) {
+      Stop();
+      throw;
+    }
   }
   Team(const Team&) = delete;
   Team& operator=(const Team&) = delete;
-  ~Team() {
-    stop_.store(true, std::memory_order_release);
-    Publish();
-    for (auto& t : pool_) t.join();
-  }
+  ~Team() { Stop(); }
   int size() const { return size_; }
 
   template <class F>
@@ -119,6 +177,12 @@ class Team {
   };
 
   static void Pause() { std::this_thread::yield(); }
+
+  void Stop() {
+    stop_.store(true, std::memory_order_release);
+    Publish();
+    for (auto& t : pool_) t.join();
+  }
 
   static void Drain(Job* job, int worker) {
     for (;;) {

@@ -97,8 +97,13 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
                             "', the options '" + o.pattern + "'");
   }
 
-  // One team for every parallel step below (results never depend on it).
-  const int workers = std::max(1, threads);
+  // One team for every parallel step below (results never depend on it),
+  // at most one thread per unit: no step has more items than units that
+  // need a thread each (the census bands follow the team's size).
+  if (threads > kMaxThreads)
+    throw InvalidArgument("SelectPlanes: threads must be at most " + std::to_string(kMaxThreads) + ", got " +
+                          std::to_string(threads));
+  const int workers = static_cast<int>(std::clamp<std::size_t>(static_cast<std::size_t>(std::max(1, threads)), 1, n));
   std::unique_ptr<detail::Team> team;
   if (workers >= 2) team = std::make_unique<detail::Team>(workers);
   auto run = [&](std::size_t count, const auto& fn) {

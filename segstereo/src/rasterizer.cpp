@@ -39,7 +39,9 @@ void PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, in
   options.Check();
   table.Check();
   CheckSizes(table.size(), planes.size(), "planes");
-  if (threads < 1) throw InvalidArgument("PaintDisparity: threads must be >= 1, got " + std::to_string(threads));
+  if (threads < 1 || threads > kMaxThreads)
+    throw InvalidArgument("PaintDisparity: threads must be in [1, " + std::to_string(kMaxThreads) + "], got " +
+                          std::to_string(threads));
   // The painted spans checked once, before the bands skip segments by their rows.
   for (std::size_t i = 0; i < table.size(); ++i)
     if (planes[i].valid)

@@ -10,9 +10,12 @@
 namespace segstereo {
 
 void RefinerOptions::Check() const {
-  if (radius < 1) throw InvalidArgument("RefinerOptions.radius must be >= 1, got " + std::to_string(radius));
-  if (window < 1 || window % 2 == 0)
-    throw InvalidArgument("RefinerOptions.window must be odd and >= 1, got " + std::to_string(window));
+  if (radius < 1 || radius > kMaxRadius)
+    throw InvalidArgument("RefinerOptions.radius must be in [1, " + std::to_string(kMaxRadius) + "], got " +
+                          std::to_string(radius));
+  if (window < 1 || window > kMaxWindow || window % 2 == 0)
+    throw InvalidArgument("RefinerOptions.window must be odd and in [1, " + std::to_string(kMaxWindow) + "], got " +
+                          std::to_string(window));
   if (!(min_margin >= 0 && min_margin <= 1))
     throw InvalidArgument("RefinerOptions.min_margin must be in [0, 1], got " + std::to_string(min_margin));
   if (!std::isfinite(min_disparity) || std::isnan(max_disparity) || max_disparity < min_disparity)

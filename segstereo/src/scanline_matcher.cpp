@@ -13,7 +13,8 @@ void ScanlineOptions::Check() const {
   auto fail = [](const std::string& f, const std::string& rule) {
     throw InvalidArgument("ScanlineOptions." + f + " must be " + rule);
   };
-  if (candidates < 1) fail("candidates", ">= 1");
+  if (candidates < 1 || candidates > kMaxCandidates)
+    fail("candidates", "in [1, " + std::to_string(kMaxCandidates) + "], got " + std::to_string(candidates));
   if (!std::isfinite(min_disparity)) fail("min_disparity", "finite");
   if (std::isnan(max_disparity) || max_disparity < min_disparity) fail("max_disparity", ">= min_disparity");
   if (!(slack >= 0)) fail("slack", ">= 0");
@@ -21,7 +22,8 @@ void ScanlineOptions::Check() const {
   if (!(gap_cost >= 0)) fail("gap_cost", ">= 0");
   if (!(w_smooth >= 0)) fail("w_smooth", ">= 0");
   if (!(smooth_tolerance > 0)) fail("smooth_tolerance", "> 0");
-  if (max_skip < 0) fail("max_skip", ">= 0");
+  if (max_skip < 0 || max_skip > kMaxSkip)
+    fail("max_skip", "in [0, " + std::to_string(kMaxSkip) + "], got " + std::to_string(max_skip));
   if (!(w_census >= 0 && w_census <= 1)) fail("w_census", "in [0, 1]");
   if (!(census_saturation > 0 && census_saturation <= 1)) fail("census_saturation", "in (0, 1]");
 }
@@ -361,7 +363,9 @@ std::vector<std::vector<EdgeMatch>> MatchScanlines(const std::vector<SampledRow>
   if (left.size() != right.size())
     throw InvalidArgument("MatchScanlines: " + std::to_string(left.size()) + " left rows but " +
                           std::to_string(right.size()) + " right rows");
-  if (threads < 1) throw InvalidArgument("MatchScanlines: threads must be >= 1");
+  if (threads < 1 || threads > kMaxThreads)
+    throw InvalidArgument("MatchScanlines: threads must be in [1, " + std::to_string(kMaxThreads) + "], got " +
+                          std::to_string(threads));
   std::vector<std::vector<EdgeMatch>> out(left.size());
   std::vector<ScanlineStats> piece_stats(static_cast<std::size_t>(threads));
   detail::ParallelFor(threads, left.size(), [&](std::size_t begin, std::size_t end, std::size_t piece) {
@@ -407,6 +411,11 @@ void MatchRows(const std::vector<SampledRow>& left, const std::vector<SampledRow
     st.left_edges += nl;
     st.right_edges += nr;
     if (nl == 0 || nr == 0) continue;
+    // State indices (prev) are int32.
+    if (static_cast<std::int64_t>(nl) * K > std::numeric_limits<std::int32_t>::max())
+      throw InvalidArgument("MatchScanlines: row " + std::to_string(left[r].y) + " has " + std::to_string(nl) +
+                            " left edges; edges x ScanlineOptions.candidates (" + std::to_string(K) +
+                            ") must be below 2^31");
     // Candidate window of right edges per left edge: contiguous [jlo, jhi].
     jlo.assign(static_cast<std::size_t>(nl), 0);
     jhi.assign(static_cast<std::size_t>(nl), -1);

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "segstereo/errors.hpp"
+#include "parallel.hpp"
 
 namespace segstereo {
 
@@ -307,7 +308,9 @@ std::vector<SegmentMatch> MatchSegments(const std::vector<Segment>& left, const 
                                         MatchStats* stats) {
   options.Check();
   if (image_height < 1) throw InvalidArgument("MatchSegments: image_height must be >= 1");
-  if (threads < 1) throw InvalidArgument("MatchSegments: threads must be >= 1");
+  if (threads < 1 || threads > kMaxThreads)
+    throw InvalidArgument("MatchSegments: threads must be in [1, " + std::to_string(kMaxThreads) + "], got " +
+                          std::to_string(threads));
   CheckIds(left, "left");
   CheckIds(right, "right");
 
@@ -368,13 +371,10 @@ std::vector<SegmentMatch> MatchSegments(const std::vector<Segment>& left, const 
   if (nthreads == 1) {
     work(0, 0, left.size());
   } else {
-    std::vector<std::thread> pool;
-    const std::size_t chunk = (left.size() + nthreads - 1) / nthreads;
-    for (int t = 0; t < nthreads; ++t) {
-      const std::size_t b = std::min(left.size(), t * chunk), e = std::min(left.size(), (t + 1) * chunk);
-      pool.emplace_back(work, t, b, e);
-    }
-    for (auto& th : pool) th.join();
+    // (nthreads <= left.size(): ParallelFor makes exactly nthreads pieces.)
+    detail::ParallelFor(nthreads, left.size(), [&](std::size_t begin, std::size_t end, std::size_t piece) {
+      work(static_cast<int>(piece), begin, end);
+    });
     // Deterministic reduction: (cost, left id) minimum is order independent.
     for (int t = 1; t < nthreads; ++t)
       for (std::size_t r = 0; r < right.size(); ++r)

@@ -73,7 +73,9 @@ void MatcherOptions::Check() const {
     throw InvalidArgument("MatcherOptions.min_plane_inliers must be >= 1, got " + std::to_string(min_plane_inliers));
   if (!(lr_tolerance > 0))
     throw InvalidArgument("MatcherOptions.lr_tolerance must be > 0, got " + std::to_string(lr_tolerance));
-  if (threads < 1) throw InvalidArgument("MatcherOptions.threads must be >= 1, got " + std::to_string(threads));
+  if (threads < 1 || threads > kMaxThreads)
+    throw InvalidArgument("MatcherOptions.threads must be in [1, " + std::to_string(kMaxThreads) + "], got " +
+                          std::to_string(threads));
   segmenter.Check();
   SegmentMatcherOptions m = matching;
   m.min_disparity = min_disparity;

@@ -16,6 +16,7 @@
 #include <mutex>
 #include <thread>
 
+#include "parallel.hpp"
 #include "synth_internal.hpp"
 
 namespace segstereo {
@@ -271,11 +272,11 @@ SynthScene RenderSynthScene(const SynthOptions& options) {
   scene.labels.Reset(W, H);
   scene.labels_right.Reset(W, H);
 
-  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::max(1, std::min(threads, H));
   // Rows are handed out in small blocks from a counter: balances uneven rows;
   // every row is a pure function of (layout, y), so the order does not matter.
   constexpr int kRowsPerTask = 4;
+  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::max(1, std::min({threads, kMaxThreads, (H + kRowsPerTask - 1) / kRowsPerTask}));
   std::atomic<int> next_row{0};
   std::exception_ptr error;
   std::mutex error_mutex;
@@ -293,10 +294,17 @@ SynthScene RenderSynthScene(const SynthOptions& options) {
       next_row.store(H);  // stop the others early
     }
   };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
+  {
+    detail::JoinedThreads pool(static_cast<std::size_t>(threads - 1));
+    try {
+      for (int t = 1; t < threads; ++t)
+        pool.Start(work, static_cast<std::size_t>(t) + 1, static_cast<std::size_t>(threads));
+    } catch (...) {
+      next_row.store(H);  // the threads started stop early; `pool` joins them
+      throw;
+    }
+    work();
+  }
   if (error) std::rethrow_exception(error);
 
   FinishScene(L, options.ndisp_margin, scene);

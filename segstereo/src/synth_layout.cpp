@@ -67,8 +67,9 @@ void SynthOptions::Check() const {
   CheckRange("right_bias", right_bias, -255.0, 255.0);
   if (ndisp_margin < 1 || ndisp_margin > 1000000)
     Bad("ndisp_margin", std::to_string(ndisp_margin) + " is out of range; allowed: [1, 1000000]");
-  if (threads < 0 || threads > 1024)
-    Bad("threads", std::to_string(threads) + " is out of range; allowed: [0, 1024] (0 = all cores)");
+  if (threads < 0 || threads > kMaxThreads)
+    Bad("threads", std::to_string(threads) + " is out of range; allowed: [0, " + std::to_string(kMaxThreads) +
+                       "] (0 = all cores)");
 }
 
 double SynthOptions::ResolvedMinDisparity() const {

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <string>
 
@@ -118,6 +119,44 @@ TEST(MiddleburyCalib, WriteChecksTheValues) {
   c.ndisp = 10;
   c.baseline = std::numeric_limits<double>::quiet_NaN();
   ExpectThrowWith<InvalidArgument>([&] { WriteMiddleburyCalib(dir.file("c.txt"), c); }, {"baseline"});
+}
+
+// An extra key or value the reader would refuse or read differently is
+// refused on writing (and nothing is written).
+TEST(MiddleburyCalib, ExtraKeysMustReadBackAsTheyAre) {
+  TempDir dir;
+  const MiddleburyCalib base = ParseMiddleburyCalib(kAdirondackQ, "calib.txt");
+  struct Case {
+    std::string key, value, needle;
+  };
+  const Case cases[] = {
+      {"ndisp ", "5", "whitespace"},        // read back as a second ndisp
+      {" cam0", "[1 0 0; 0 1 0; 0 0 1]", "whitespace"},
+      {" ", "x", "empty"},                  // empty once trimmed
+      {"", "x", "empty"},
+      {"#note", "lost", "'#'"},             // read back as a comment
+      {"ndisp", "5", "its own field"},      // a known key
+      {"vmax", "5", "its own field"},
+      {"note", "  padded  ", "whitespace"},  // read back trimmed
+      {"note", "tab\t", "whitespace"},
+      {"a=b", "c", "'='"},
+      {"note", "two\nlines", "line break"},
+  };
+  for (const Case& c : cases) {
+    MiddleburyCalib m = base;
+    m.extra.emplace_back(c.key, c.value);
+    ExpectThrowWith<InvalidArgument>([&] { m.Check(); }, {"extra key '" + c.key + "'", c.needle});
+    ExpectThrowWith<InvalidArgument>([&] { WriteMiddleburyCalib(dir.file("c.txt"), m); }, {c.needle});
+    EXPECT_FALSE(std::filesystem::exists(dir.file("c.txt"))) << c.key;
+  }
+  MiddleburyCalib twice = base;
+  twice.extra = {{"note", "a"}, {"note", "b"}};
+  ExpectThrowWith<InvalidArgument>([&] { twice.Check(); }, {"'note'", "twice"});
+  // What is allowed reads back exactly: inner spaces, '#' and '=' inside the value, an empty value.
+  MiddleburyCalib ok = base;
+  ok.extra = {{"made by", "hand # not a comment"}, {"formula", "d = f * b / z"}, {"empty", ""}, {"x#y", "1"}};
+  WriteMiddleburyCalib(dir.file("ok.txt"), ok);
+  EXPECT_EQ(ReadMiddleburyCalib(dir.file("ok.txt")).extra, ok.extra);
 }
 
 TEST(MiddleburyCalib, MissingRequiredKeysAreNamed) {

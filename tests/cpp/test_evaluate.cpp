@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "segstereo/evaluate.hpp"
@@ -107,6 +108,47 @@ TEST(Evaluate, MaskSelectsOnly255) {
   const EvalResult all = Evaluate(d.view(), gt.view(), ImageView());
   EXPECT_EQ(all.n, 4);
   EXPECT_DOUBLE_EQ(all.bad2_0, 75.0);
+}
+
+// Only 0, 128 and 255 are mask values: a 0/1 mask (255 never met) would
+// evaluate nothing and give NaN metrics without a word.
+TEST(Evaluate, MaskValuesOutsideTheConventionAreRefused) {
+  const DisparityImage gt = FromRows({{10, 10, 10, 10}});
+  const DisparityImage d = FromRows({{10, 15, 15, kInf}});
+  struct Case {
+    std::vector<int> mask;
+    std::vector<std::string> needles;
+  };
+  const Case cases[] = {
+      {{1, 0, 0, 1}, {"mask", "1 (2 pixels)", "255 = evaluate"}},
+      {{1, 254, 255, 0}, {"1 (1 pixel)", "254 (1 pixel)"}},
+      {{127, 128, 129, 255}, {"127 (1 pixel)", "129 (1 pixel)"}},
+  };
+  for (const Case& c : cases) {
+    const Image<std::uint8_t> mask = MaskFromRows({c.mask});
+    try {
+      Evaluate(d.view(), gt.view(), mask.view());
+      ADD_FAILURE() << "mask accepted: " << ::testing::PrintToString(c.mask);
+    } catch (const InvalidArgument& e) {
+      for (const std::string& n : c.needles)
+        EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << "'" << n << "' not in: " << e.what();
+    }
+  }
+  // Many odd values: the first eight are named, the rest counted.
+  Image<std::uint8_t> ramp(256, 1);
+  for (int x = 0; x < 256; ++x) ramp.at(x, 0) = static_cast<std::uint8_t>(x);
+  const DisparityImage flat(256, 1, 1, 1.0f);
+  try {
+    Evaluate(flat.view(), flat.view(), ramp.view());
+    ADD_FAILURE() << "ramp mask accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("1 (1 pixel), 2 (1 pixel)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("and 245 other values"), std::string::npos) << e.what();
+  }
+  // Every allowed value, also in a mask where 255 is absent (nothing to evaluate is then true).
+  const Image<std::uint8_t> none = MaskFromRows({{0, 128, 0, 128}});
+  const EvalResult r = Evaluate(d.view(), gt.view(), none.view());
+  EXPECT_EQ(r.n, 0);
 }
 
 TEST(Evaluate, FullResolutionUnitsScaleTheErrors) {

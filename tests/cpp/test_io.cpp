@@ -2,7 +2,10 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <functional>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -181,6 +184,9 @@ TEST(Pfm, MalformedHeadersNameFileAndProblem) {
       {"Pf\n2 1\n-1\n" + data8.substr(0, 5), "truncated"},
       {"Pf\n2 2\n-1\n" + data8, "truncated"},
       {"Pf\n2 1\n-1\n" + data8 + "xxxx", "unexpected bytes"},
+      // PFM has no comments after the scale: named as such, not as a wrong size.
+      {"Pf\n2 1\n-1\n# made by hand\n" + data8, "comment or extra text after the scale line ('# made by hand'"},
+      {"Pf\n2 1\n-1\nnote\r\n" + data8, "comment or extra text after the scale line ('note'"},
       {"Pf\n99999999999 1\n-1\n" + data8, "absurdly large"},
   };
   for (const Case& c : cases) {
@@ -476,6 +482,109 @@ TEST(Images, RealMiddleburyImage) {
   EXPECT_EQ(img.width(), 718);
   EXPECT_EQ(img.height(), 496);
   EXPECT_EQ(img.channels(), 3);
+}
+
+// ---------------------------------------------------------------------------
+// Writers replace a file whole or not at all.
+// ---------------------------------------------------------------------------
+
+// Each writer, over an existing file of other contents.
+struct Writer {
+  const char* name;
+  const char* file;
+  std::function<void(const std::string&)> write;
+};
+
+std::vector<Writer> Writers() {
+  // Noise, so that every file is well above the 4096-byte limit below even compressed.
+  static const Image<float> disp = AwkwardFloats(64, 48, 1);
+  static const Image<std::uint8_t> rgb = [] {
+    Image<std::uint8_t> img(64, 48, 3);
+    std::mt19937 rng(3);
+    for (std::size_t i = 0; i < img.size(); ++i) img.data()[i] = static_cast<std::uint8_t>(rng());
+    return img;
+  }();
+  static const Image<float> kitti = [] {
+    Image<float> d(64, 48);
+    std::mt19937 rng(4);
+    for (std::size_t i = 0; i < d.size(); ++i) d.data()[i] = static_cast<float>(rng() % 60000) / 256.0f;
+    return d;
+  }();
+  return {
+      {"WritePfm", "a.pfm", [](const std::string& f) { WritePfm(f, disp.view()); }},
+      {"WriteImage", "a.png", [](const std::string& f) { WriteImage(f, rgb.view()); }},
+      {"WriteImage", "a.ppm", [](const std::string& f) { WriteImage(f, rgb.view()); }},
+      {"WriteKittiDisparity", "k.png", [](const std::string& f) { WriteKittiDisparity(f, kitti.view()); }},
+      {"WriteMiddleburyCalib", "calib.txt",
+       [](const std::string& f) {
+         MiddleburyCalib c;
+         c.width = 64, c.height = 48, c.ndisp = 16;
+         c.extra.emplace_back("note", std::string(6000, 'x'));  // larger than the limit below
+         WriteMiddleburyCalib(f, c);
+       }},
+  };
+}
+
+TEST(Writers, AFailedWriteLeavesTheOldFileAndNoTemporary) {
+  // A file size limit makes writing fail part way, as a full disk does.
+  for (const Writer& w : Writers()) {
+    TempDir dir;
+    const std::string f = dir.file(w.file);
+    const std::string old_bytes = "old contents that must survive";
+    WriteBytes(f, old_bytes);
+    {
+      testing::FileSizeLimit limit(4096);
+      ExpectThrowWith<IoError>([&] { w.write(f); }, {w.name, f});
+    }
+    EXPECT_EQ(ReadBytes(f), old_bytes) << w.name << " " << w.file;
+    EXPECT_EQ(testing::DirectoryEntries(dir.path()), std::vector<std::string>{w.file}) << w.name;
+    // Without the limit the same call replaces the file.
+    w.write(f);
+    EXPECT_NE(ReadBytes(f), old_bytes) << w.name;
+    EXPECT_EQ(testing::DirectoryEntries(dir.path()), std::vector<std::string>{w.file}) << w.name;
+  }
+}
+
+TEST(Writers, ErrorsNameThePathAndTheReason) {
+  for (const Writer& w : Writers()) {
+    TempDir dir;
+    // The directory does not exist.
+    const std::string missing = dir.file("no/such/dir/") + w.file;
+    ExpectThrowWith<IoError>([&] { w.write(missing); }, {w.name, missing, "does not exist"});
+    // A part of the path is a regular file (root cannot write there either).
+    WriteBytes(dir.file("plain"), "a file");
+    const std::string under_file = dir.file("plain/") + w.file;
+    ExpectThrowWith<IoError>([&] { w.write(under_file); }, {w.name, under_file, "not a directory"});
+    // The target is a directory: it stays as it was.
+    const std::string as_dir = dir.file(w.file);
+    std::filesystem::create_directory(as_dir);
+    WriteBytes(as_dir + "/inside", "kept");
+    ExpectThrowWith<IoError>([&] { w.write(as_dir); }, {w.name, as_dir, "directory"});
+    EXPECT_EQ(ReadBytes(as_dir + "/inside"), "kept");
+    EXPECT_EQ(testing::DirectoryEntries(dir.path()), (std::vector<std::string>{w.file, "plain"})) << w.name;
+  }
+}
+
+TEST(Writers, KeepThePermissionsAndWriteThroughSymbolicLinks) {
+  TempDir dir;
+  const Image<float> img = AwkwardFloats(3, 2, 1);
+  const std::string f = dir.file("a.pfm"), link = dir.file("link.pfm");
+  WriteBytes(f, "old");
+  std::filesystem::permissions(f, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write |
+                                      std::filesystem::perms::group_read);
+  std::filesystem::create_symlink("a.pfm", link);
+  WritePfm(link, img.view());
+  EXPECT_TRUE(std::filesystem::is_symlink(link));
+  ExpectBitEqual(ReadPfm(f), img);
+  EXPECT_EQ(std::filesystem::status(f).permissions(), std::filesystem::perms::owner_read |
+                                                           std::filesystem::perms::owner_write |
+                                                           std::filesystem::perms::group_read);
+  EXPECT_EQ(testing::DirectoryEntries(dir.path()), (std::vector<std::string>{"a.pfm", "link.pfm"}));
+  // A link to a file not there yet: the file is made, the link stays.
+  std::filesystem::create_symlink("new.pfm", dir.file("dangling.pfm"));
+  WritePfm(dir.file("dangling.pfm"), img.view());
+  EXPECT_TRUE(std::filesystem::is_symlink(dir.file("dangling.pfm")));
+  ExpectBitEqual(ReadPfm(dir.file("new.pfm")), img);
 }
 
 }  // namespace

@@ -1,14 +1,22 @@
 // The internal fork-join helpers: every item exactly once, exceptions reach
-// the caller, a team survives many short steps and idle time.
+// the caller, a team survives many short steps and idle time, a thread that
+// cannot start is an error (never std::terminate).
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
+#include <cstdio>
+#include <cstdlib>
+#include <set>
 #include <stdexcept>
+#include <string>
+#include <system_error>
 #include <thread>
 #include <vector>
 
 #include "parallel.hpp"
+#include "test_support.hpp"
 
 namespace segstereo {
 namespace {
@@ -63,6 +71,62 @@ TEST(ParallelFor, PiecesCoverTheRange) {
     });
     for (int h : hits) EXPECT_EQ(h, 1);
   }
+}
+
+TEST(ParallelFor, NeverMoreThreadsThanItems) {
+  std::mutex m;
+  std::set<std::thread::id> ids;
+  std::set<std::size_t> pieces;
+  detail::ParallelFor(1000, 3, [&](std::size_t lo, std::size_t hi, std::size_t piece) {
+    std::lock_guard<std::mutex> lock(m);
+    ids.insert(std::this_thread::get_id());
+    pieces.insert(piece);
+    EXPECT_EQ(hi, lo + 1);
+  });
+  EXPECT_EQ(ids.size(), 3u);
+  EXPECT_EQ(pieces, (std::set<std::size_t>{0, 1, 2}));
+}
+
+// Exit codes of the children below: 0 = std::system_error naming the thread
+// after at least one thread had started (the case that used to end in
+// std::terminate), 1 = no error, 2 = another message, 3 = another exception,
+// 4 = not even the first thread started (the limit is too tight to test).
+int ParallelForUnderALimit() {
+  testing::LimitAddressSpaceForThreads(2);
+  std::atomic<int> started{0};
+  try {
+    detail::ParallelFor(64, 64, [&](std::size_t, std::size_t, std::size_t piece) {
+      if (piece > 0) started.fetch_add(1);
+    });
+  } catch (const std::system_error& e) {
+    if (std::string(e.what()).find("could not start thread") == std::string::npos) return 2;
+    return started.load() > 0 ? 0 : 4;  // read after ParallelFor joined the threads it started
+  } catch (...) {
+    return 3;
+  }
+  return 1;
+}
+
+int TeamUnderALimit() {
+  testing::LimitAddressSpaceForThreads(2);
+  try {
+    detail::Team team(64);
+  } catch (const std::system_error& e) {
+    int index = 0, count = 0;
+    if (std::sscanf(e.what(), "could not start thread %d of %d", &index, &count) != 2 || count != 64) return 2;
+    return index > 2 ? 0 : 4;  // thread 1 is the caller's
+  } catch (...) {
+    return 3;
+  }
+  return 1;
+}
+
+TEST(ThreadStart, AParallelForThatCannotStartItsThreadsThrows) {
+  EXPECT_EXIT(std::_Exit(ParallelForUnderALimit()), ::testing::ExitedWithCode(0), "");
+}
+
+TEST(ThreadStart, ATeamThatCannotStartItsThreadsThrows) {
+  EXPECT_EXIT(std::_Exit(TeamUnderALimit()), ::testing::ExitedWithCode(0), "");
 }
 
 }  // namespace

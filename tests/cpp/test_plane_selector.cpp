@@ -161,6 +161,11 @@ TEST(PlaneSelector, PassesZeroChangesNothingAndBadInputThrows) {
     EXPECT_NO_THROW(SelectPlanes(f.scene.left.view(), f.scene.right.view(), f.seg.segments, &f.groups, graph,
                                  reliable, PlaneSelectorOptions{}, &odd));
   }
+  // More threads than kMaxThreads: refused (8 census bands per thread must stay an int).
+  for (int threads : {kMaxThreads + 1, std::numeric_limits<int>::max()})
+    EXPECT_THROW(SelectPlanes(f.scene.left.view(), f.scene.right.view(), f.seg.segments, &f.groups, graph, reliable,
+                              PlaneSelectorOptions{}, &planes, nullptr, threads),
+                 InvalidArgument);
   o = PlaneSelectorOptions{};
   o.pattern = "dense7x7";  // 48 comparisons do not fit the 32-bit cost words
   EXPECT_THROW(o.Check(), InvalidArgument);

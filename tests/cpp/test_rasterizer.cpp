@@ -111,6 +111,9 @@ TEST(Rasterizer, ThreadsPaintTheOneThreadImage) {
     bad.y1.back() = 23;
     for (int threads : {1, 2})
       EXPECT_THROW(PaintDisparity(bad, planes, 30, 23, o, threads), InvalidArgument) << threads;
+    // Thread counts outside [1, kMaxThreads].
+    for (int threads : {0, kMaxThreads + 1})
+      EXPECT_THROW(PaintDisparity(MakeSpanTable(segs), planes, 30, 23, o, threads), InvalidArgument) << threads;
     EXPECT_NO_THROW(SpanTable{}.Check());
   }
   // The span table paints what the segments paint.

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "segstereo/census.hpp"
 #include "segstereo/errors.hpp"
@@ -256,6 +257,32 @@ TEST(Refiner, BadInputs) {
   RefinerOptions o;
   o.window = 4;
   EXPECT_THROW(o.Check(), InvalidArgument);
+  // Upper bounds: the row buffers hold window * width * (2 * radius + 1) costs.
+  o = RefinerOptions{};
+  o.radius = RefinerOptions::kMaxRadius;
+  o.window = RefinerOptions::kMaxWindow;
+  EXPECT_NO_THROW(o.Check());
+  for (int bad : {RefinerOptions::kMaxRadius + 1, 100000000}) {
+    o = RefinerOptions{};
+    o.radius = bad;
+    try {
+      o.Check();
+      ADD_FAILURE() << "radius " << bad << " accepted";
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find("RefinerOptions.radius"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(std::to_string(bad)), std::string::npos) << e.what();
+    }
+  }
+  for (int bad : {RefinerOptions::kMaxWindow + 2, 2000001}) {
+    o = RefinerOptions{};
+    o.window = bad;
+    try {
+      o.Check();
+      ADD_FAILURE() << "window " << bad << " accepted";
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find("RefinerOptions.window"), std::string::npos) << e.what();
+    }
+  }
   o = RefinerOptions{};
   o.pattern = "dense11x11";
   EXPECT_THROW(o.Check(), InvalidArgument);

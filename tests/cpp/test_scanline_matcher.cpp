@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <string>
 
 #include "segstereo/errors.hpp"
 #include "segstereo/scanline_matcher.hpp"
@@ -12,6 +13,19 @@
 
 namespace segstereo {
 namespace {
+
+template <class E, class Fn>
+void ExpectThrowWith(Fn&& fn, std::initializer_list<std::string> needles) {
+  try {
+    fn();
+    ADD_FAILURE() << "no exception thrown";
+  } catch (const E& e) {
+    const std::string msg = e.what();
+    for (const std::string& n : needles) EXPECT_NE(msg.find(n), std::string::npos) << "'" << n << "' not in: " << msg;
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "wrong exception type: " << e.what();
+  }
+}
 
 // A row of runs with the given widths and grey levels starting at x0 (sub-pixel
 // boundaries at the pixel edges), each run its own segment id.
@@ -354,12 +368,29 @@ TEST(ScanlineMatcher, BadInputs) {
   ScanlineOptions o;
   o.candidates = 0;
   EXPECT_THROW(o.Check(), InvalidArgument);
+  // Upper bounds: edges x candidates states per row, (max_skip + 1)^2 work per cell.
+  o.candidates = ScanlineOptions::kMaxCandidates;
+  o.max_skip = ScanlineOptions::kMaxSkip;
+  EXPECT_NO_THROW(o.Check());
+  for (int bad : {ScanlineOptions::kMaxCandidates + 1, 100000000}) {
+    o = ScanlineOptions{};
+    o.candidates = bad;
+    ExpectThrowWith<InvalidArgument>([&] { o.Check(); }, {"ScanlineOptions.candidates", std::to_string(bad), "4096"});
+  }
+  for (int bad : {-1, ScanlineOptions::kMaxSkip + 1, 100000000}) {
+    o = ScanlineOptions{};
+    o.max_skip = bad;
+    ExpectThrowWith<InvalidArgument>([&] { o.Check(); }, {"ScanlineOptions.max_skip", std::to_string(bad)});
+  }
   o = ScanlineOptions{};
   o.smooth_tolerance = 0;
   EXPECT_THROW(o.Check(), InvalidArgument);
   std::vector<SampledRow> a{MakeRow(0, 0, {5, 5}, {1, 2})}, b{MakeRow(1, 0, {5, 5}, {1, 2})};
   EXPECT_THROW(MatchScanlines(a, b, ScanlineOptions{}), InvalidArgument);  // rows differ
   EXPECT_THROW(MatchScanlines(a, {}, ScanlineOptions{}), InvalidArgument);
+  for (int threads : {0, kMaxThreads + 1})
+    EXPECT_THROW(MatchScanlines(a, a, ScanlineOptions{}, nullptr, threads), InvalidArgument) << threads;
+  EXPECT_NO_THROW(MatchScanlines(a, a, ScanlineOptions{}, nullptr, kMaxThreads));
 }
 
 }  // namespace

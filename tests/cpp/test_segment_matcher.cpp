@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <string>
 
 #include "segment_builder.hpp"
 #include "segstereo/errors.hpp"
@@ -223,6 +224,15 @@ TEST(SegmentMatcher, BadOptionsAndInputs) {
   EXPECT_THROW(MatchSegments(left, {}, 100, SegmentMatcherOptions{}), InvalidArgument);
   std::vector<Segment> ok{Rect(0, 100, 140, 10, 50, {80, 90, 100})};
   EXPECT_THROW(MatchSegments(ok, {}, 0, SegmentMatcherOptions{}), InvalidArgument);
+  EXPECT_NO_THROW(MatchSegments(ok, {}, 100, SegmentMatcherOptions{}, kMaxThreads));
+  for (int threads : {0, kMaxThreads + 1}) {
+    try {
+      MatchSegments(ok, {}, 100, SegmentMatcherOptions{}, threads);
+      ADD_FAILURE() << "threads " << threads << " accepted";
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find("threads"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -2,13 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "segstereo/errors.hpp"
 #include "segstereo/evaluate.hpp"
 #include "segstereo/stereo_matcher.hpp"
 #include "segstereo/synth.hpp"
+#include "test_support.hpp"
 
 namespace segstereo {
 namespace {
@@ -26,6 +31,19 @@ SynthScene Scene(int w, int h, unsigned seed, double max_slant, double slanted_f
 
 EvalResult Score(const DisparityImage& d, const SynthScene& s) {
   return Evaluate(d.view(), s.gt.view(), s.nonocc.view(), EvalOptions{});
+}
+
+template <class E, class Fn>
+void ExpectThrowWith(Fn&& fn, std::initializer_list<std::string> needles) {
+  try {
+    fn();
+    ADD_FAILURE() << "no exception thrown";
+  } catch (const E& e) {
+    const std::string msg = e.what();
+    for (const std::string& n : needles) EXPECT_NE(msg.find(n), std::string::npos) << "'" << n << "' not in: " << msg;
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "wrong exception type: " << e.what();
+  }
 }
 
 MatcherOptions Options(const SynthScene& s, MatcherPreset preset = MatcherPreset::kAccurate) {
@@ -259,6 +277,18 @@ TEST(StereoMatcher, BadInputGivesClearErrors) {
   o = MatcherOptions{};
   o.threads = 0;
   EXPECT_THROW(o.Check(), InvalidArgument);
+  o.threads = kMaxThreads;
+  EXPECT_NO_THROW(o.Check());
+  for (int threads : {kMaxThreads + 1, 1 << 29, std::numeric_limits<int>::max()}) {
+    o.threads = threads;
+    ExpectThrowWith<InvalidArgument>([&] { o.Check(); }, {"MatcherOptions.threads", std::to_string(threads), "1024"});
+  }
+  o = MatcherOptions{};
+  o.scanline.candidates = ScanlineOptions::kMaxCandidates + 1;
+  ExpectThrowWith<InvalidArgument>([&] { o.Check(); }, {"candidates", "4097"});
+  o = MatcherOptions{};
+  o.refine.radius = 100000000;
+  ExpectThrowWith<InvalidArgument>([&] { o.Check(); }, {"radius", "100000000"});
   o = MatcherOptions{};
   o.min_disparity = std::nan("");
   EXPECT_THROW(o.Check(), InvalidArgument);
@@ -266,6 +296,33 @@ TEST(StereoMatcher, BadInputGivesClearErrors) {
   Image<std::uint8_t> one(1, 1, 3, 7);
   MatchResult r = m.Compute(one.view(), one.view());
   EXPECT_EQ(r.disparity.width(), 1);
+}
+
+// A pipeline that cannot start its threads (an address-space limit leaving
+// room for about two stacks; threads = 64 on a small pair) must throw
+// std::system_error, not end the process. Exit codes as in test_parallel.
+int ComputeUnderALimit() {
+  const SynthScene s = Scene(160, 120, 41, 0.0, 0.0);
+  MatcherOptions o = Options(s);
+  o.threads = 1;
+  StereoMatcher(o).Compute(s.left.view(), s.right.view());  // warm-up: the heap's later needs are there
+  o.threads = 64;
+  const StereoMatcher m(o);
+  testing::LimitAddressSpaceForThreads(2);
+  try {
+    m.Compute(s.left.view(), s.right.view());
+  } catch (const std::system_error& e) {
+    int index = 0, count = 0;
+    if (std::sscanf(e.what(), "could not start thread %d of %d", &index, &count) != 2) return 2;
+    return index > 2 ? 0 : 4;
+  } catch (...) {
+    return 3;
+  }
+  return 1;
+}
+
+TEST(StereoMatcher, ThreadsThatCannotStartAreAnError) {
+  EXPECT_EXIT(std::_Exit(ComputeUnderALimit()), ::testing::ExitedWithCode(0), "");
 }
 
 void ExpectSameDisparity(const DisparityImage& a, const DisparityImage& b) {

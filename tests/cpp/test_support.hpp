@@ -3,11 +3,19 @@
 
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace segstereo::testing {
 
@@ -54,6 +62,61 @@ inline std::filesystem::path DataRoot() {
 inline std::string DataFile(const std::string& relative) {
   const std::filesystem::path p = DataRoot() / relative;
   return std::filesystem::exists(p) ? p.string() : std::string();
+}
+
+// Lowers the address-space limit so that only about `stacks` more thread
+// stacks fit (plus a few MiB): thread creation then fails the way it does
+// under a container's or a shell's limits. Root is bound by it too. Only
+// for a child process (EXPECT_EXIT), which never gets the room back.
+inline void LimitAddressSpaceForThreads(int stacks) {
+  pthread_attr_t attr;
+  std::size_t stack = 8u << 20;
+  if (pthread_getattr_default_np(&attr) == 0) {
+    pthread_attr_getstacksize(&attr, &stack);
+    pthread_attr_destroy(&attr);
+  }
+  unsigned long pages = 0;
+  if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%lu", &pages) != 1) pages = 0;
+    std::fclose(f);
+  }
+  const rlim_t vm = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE));
+  rlimit lim{};
+  getrlimit(RLIMIT_AS, &lim);
+  lim.rlim_cur = vm + static_cast<rlim_t>(stacks) * (stack + (64u << 10)) + (4u << 20);
+  setrlimit(RLIMIT_AS, &lim);
+}
+
+// The largest file this process may write, while it lives: a write past it
+// fails with EFBIG (SIGXFSZ ignored), as on a full disk. Root is bound by it
+// too. Restores the limit and the signal's handling.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    getrlimit(RLIMIT_FSIZE, &old_);
+    rlimit lim = old_;
+    lim.rlim_cur = bytes;
+    setrlimit(RLIMIT_FSIZE, &lim);
+    old_handler_ = signal(SIGXFSZ, SIG_IGN);
+  }
+  ~FileSizeLimit() {
+    setrlimit(RLIMIT_FSIZE, &old_);
+    signal(SIGXFSZ, old_handler_);
+  }
+  FileSizeLimit(const FileSizeLimit&) = delete;
+  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+
+ private:
+  rlimit old_{};
+  void (*old_handler_)(int) = nullptr;
+};
+
+// The names of the entries of a directory, sorted (temporary files left behind show up here).
+inline std::vector<std::string> DirectoryEntries(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 }  // namespace segstereo::testing

@@ -5,12 +5,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "segstereo/synth.hpp"
 #include "synth_internal.hpp"
+#include "test_support.hpp"
 
 namespace segstereo {
 namespace {
@@ -89,6 +93,31 @@ TEST(Synth, DeterministicForAnyThreadCount) {
   }
   o.threads = 0;
   ExpectSameScene(a, RenderSynthScene(o), "threads 0");
+}
+
+// Rendering that cannot start its threads (an address-space limit leaving
+// room for about two stacks) throws std::system_error; exit codes as in
+// test_parallel.
+int RenderUnderALimit() {
+  SynthOptions o = Small(64, 512, 3);
+  o.threads = 1;
+  RenderSynthScene(o);  // warm-up: the heap's later needs are there
+  o.threads = 64;       // 128 tasks of 4 rows
+  testing::LimitAddressSpaceForThreads(2);
+  try {
+    RenderSynthScene(o);
+  } catch (const std::system_error& e) {
+    int index = 0, count = 0;
+    if (std::sscanf(e.what(), "could not start thread %d of %d", &index, &count) != 2 || count != 64) return 2;
+    return index > 2 ? 0 : 4;
+  } catch (...) {
+    return 3;
+  }
+  return 1;
+}
+
+TEST(Synth, ThreadsThatCannotStartAreAnError) {
+  EXPECT_EXIT(std::_Exit(RenderUnderALimit()), ::testing::ExitedWithCode(0), "");
 }
 
 TEST(Synth, SeedChangesEverything) {
@@ -170,6 +199,7 @@ TEST(Synth, RejectsBadOptionsNamingTheField) {
       {"right_bias", [](SynthOptions& o) { o.right_bias = 300; }},
       {"ndisp_margin", [](SynthOptions& o) { o.ndisp_margin = 0; }},
       {"threads", [](SynthOptions& o) { o.threads = -2; }},
+      {"threads", [](SynthOptions& o) { o.threads = kMaxThreads + 1; }},
   };
   for (const auto& [field, mutate] : bad) {
     SynthOptions o;

@@ -207,3 +207,6 @@ def test_downsample_disparity_errors():
         downsample_disparity(np.zeros((4, 4), np.float32), 0)
     with pytest.raises(ValueError):
         downsample_disparity(np.zeros((1, 4), np.float32))
+    # Big-endian float32: the message names the byte order, not the type.
+    with pytest.raises(TypeError, match="byte order"):
+        downsample_disparity(np.zeros((4, 4), ">f4"))

@@ -40,7 +40,11 @@ struct MiddleburyCalib {
 
   double focal() const { return cam0(0, 0); }  // f of the left camera [px]
   // Throws InvalidArgument naming the field unless sizes and ndisp are >= 1
-  // and every number is finite.
+  // and every number is finite, and naming the extra key unless every extra
+  // key and value reads back as it is: a key non-empty, without '=', line
+  // breaks or leading/trailing whitespace, not starting with '#', not one of
+  // the keys above and not given twice; a value without line breaks or
+  // leading/trailing whitespace.
   void Check() const;
 };
 

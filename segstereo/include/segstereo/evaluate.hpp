@@ -51,6 +51,8 @@ struct EvalResult {
 // stride). `mask` is optional (an empty ImageView means none); when given it
 // is uint8 with 1 channel and the same size, and only pixels with value 255
 // are evaluated (Middlebury masks: 255 non-occluded, 128 occluded, 0 no gt).
+// Its values must be 0, 128 or 255: any other (a 0/1 mask would evaluate
+// nothing) is an InvalidArgument naming the values found.
 // Pixels with non-finite gt are never evaluated. A non-finite prediction
 // (+inf, NaN, -inf) is invalid. Throws TypeMismatch for wrong types or
 // channels, InvalidArgument for empty inputs or size mismatches.

@@ -27,8 +27,18 @@ namespace segstereo {
 // Reads a PFM file into a 1-channel ("Pf") or 3-channel ("PF") image, row 0 at
 // the top. The data size is checked against the file size before allocating,
 // so a corrupt header cannot trigger a huge allocation. Extra bytes after the
-// data are a FormatError too (they mean the header's size is wrong).
+// data are a FormatError too (they mean the header's size is wrong, or, when
+// they are a line of text after the scale line, a comment there, which PFM
+// does not allow; the message says which).
 Image<float> ReadPfm(const std::string& path);
+
+// Writers (WritePfm, WriteKittiDisparity, WriteImage, and calib.hpp's
+// WriteMiddleburyCalib) write the whole file to a temporary file in the
+// target's directory and rename it over the target: if writing fails (full
+// disk, missing directory, the target is a directory), IoError names the
+// path and the reason, an existing target is left as it was and no
+// temporary file remains. A target that is a device or pipe is written
+// directly; through a symbolic link, the file it points to is replaced.
 
 // Writes a float32 image with 1 or 3 channels (any row stride) as "Pf"/"PF",
 // little-endian (scale -1), rows bottom to top. Throws TypeMismatch for other

@@ -19,6 +19,7 @@
 #include "segstereo/segment_graph.hpp"
 #include "segstereo/segment_groups.hpp"
 #include "segstereo/span_table.hpp"
+#include "segstereo/threads.hpp"
 
 namespace segstereo {
 
@@ -79,8 +80,9 @@ struct PlaneSelectorStats {
 // `groups` (graph, planes and reliable then index groups, and each group's
 // pixels are its members' spans). `reliable` marks units whose plane came
 // from their own match. threads >= 2 computes the two views' census in
-// parallel and scans the units of each wavefront of a sweep in parallel;
-// results do not depend on it.
+// parallel and scans the units of each wavefront of a sweep in parallel
+// (threads <= 1: one thread; at most one per unit); results do not depend on
+// it. threads > kMaxThreads (threads.hpp) is an InvalidArgument.
 void SelectPlanes(const ImageView& left, const ImageView& right, const std::vector<Segment>& segments,
                   const SegmentGroups* groups, const SegmentGraph& graph, const std::vector<bool>& reliable,
                   const PlaneSelectorOptions& options, std::vector<Plane>* planes,

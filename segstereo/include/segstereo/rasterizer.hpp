@@ -9,6 +9,7 @@
 #include "segstereo/plane_fit.hpp"
 #include "segstereo/segment.hpp"
 #include "segstereo/span_table.hpp"
+#include "segstereo/threads.hpp"
 
 namespace segstereo {
 
@@ -25,8 +26,9 @@ struct RasterOptions {
 // Disparity at pixel centres, +inf for pixels of segments without a valid
 // plane. Segments need their spans (SegmenterOptions::keep_spans).
 // planes[i] belongs to segments[i] (table entry i). Where segments overlap
-// the later one wins. threads >= 2 paints bands of rows in parallel; the
-// image does not depend on it.
+// the later one wins. threads >= 2 paints bands of rows in parallel (at most
+// one per row); the image does not depend on it. threads in [1, kMaxThreads]
+// (threads.hpp).
 DisparityImage PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, int width, int height,
                               const RasterOptions& options, int threads = 1);
 // The same into *out, whose storage is reused when it is large enough (a

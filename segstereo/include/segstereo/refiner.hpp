@@ -15,12 +15,18 @@
 namespace segstereo {
 
 struct RefinerOptions {
-  // Offsets searched around the plane, in pixels of disparity: -radius..radius. >= 1.
+  // Offsets searched around the plane, in pixels of disparity:
+  // -radius..radius. [1, kMaxRadius]: the refinement is local (the plane is
+  // already close), and its row buffers hold window * width * (2*radius + 1)
+  // int64 costs (64 KiB per image column at both bounds).
   int radius = 2;
+  static constexpr int kMaxRadius = 64;
   // Census comparison pattern (see census.hpp: dense5x5, dense7x7, dense9x7, sparse9x7).
   std::string pattern = "dense7x7";
-  // Aggregation box (odd, pixels); 1 = no aggregation.
+  // Aggregation box (odd, pixels); 1 = no aggregation. [1, kMaxWindow]
+  // (the buffers above grow with it).
   int window = 5;
+  static constexpr int kMaxWindow = 63;
   // The refined value replaces the plane's only when the best offset is
   // inside the searched window (not at +-radius) and the cost curve has a
   // margin: (second lowest cost at least 2 offsets away - lowest) per pixel

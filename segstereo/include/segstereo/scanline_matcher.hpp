@@ -16,6 +16,7 @@
 
 #include "segstereo/image.hpp"
 #include "segstereo/segment.hpp"
+#include "segstereo/threads.hpp"
 
 namespace segstereo {
 
@@ -83,8 +84,11 @@ void FinishSampledRows(const ImageView& image, double intensity_scale, bool merg
 struct ScanlineOptions {
   // Right edges considered per left edge: the nearest ones at disparity >=
   // min_disparity - slack, walking to larger disparities. The disparity
-  // range counted in edges. >= 1.
+  // range counted in edges. [1, kMaxCandidates]: the DP holds edges *
+  // candidates states per row (12 bytes each, int32 state indices), so a
+  // row of e edges needs e * candidates < 2^31 (checked per row).
   int candidates = 32;
+  static constexpr int kMaxCandidates = 4096;
   // Optional pixel bounds (max = +inf: none) and their slack. Finite min.
   double min_disparity = 0.0;
   double max_disparity = std::numeric_limits<double>::infinity();
@@ -103,8 +107,11 @@ struct ScanlineOptions {
   double w_census = 0.5;
   double census_saturation = 0.35;
   // Unmatched edges allowed between two consecutive matches in each view
-  // before the chain restarts (a restart forgets the ordering). >= 0.
+  // before the chain restarts (a restart forgets the ordering).
+  // [0, kMaxSkip]: each DP cell looks back over up to (max_skip + 1) left
+  // edges times min(max_skip + 1, candidates) right edges.
   int max_skip = 3;
+  static constexpr int kMaxSkip = 1024;
 
   void Check() const;
 };
@@ -123,7 +130,8 @@ struct ScanlineStats {
 
 // Matches the edges of each left sampled row with those of the right row at
 // the same y (rows must correspond one to one). Result per row, sorted by edge.
-// Rows are independent: `threads` split them, with identical results.
+// Rows are independent: `threads` split them (at most one per row), with
+// identical results. threads in [1, kMaxThreads] (threads.hpp).
 //
 // Cost model (minimised exactly by the dynamic programme; the tests check it
 // against brute force): a matching is a sequence of edge pairs (i, j) with i

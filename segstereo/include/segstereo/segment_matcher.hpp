@@ -11,6 +11,7 @@
 
 #include "segstereo/plane_fit.hpp"
 #include "segstereo/segment.hpp"
+#include "segstereo/threads.hpp"
 
 namespace segstereo {
 
@@ -100,7 +101,8 @@ struct MatchStats {
 
 // Matches every non-small left segment (indexed by id: left[i].id == i).
 // image_height sizes the band index. Deterministic; `threads` > 1 splits the
-// left segments into contiguous blocks with identical results.
+// left segments into contiguous blocks with identical results (at most one
+// per 256 segments). threads in [1, kMaxThreads] (threads.hpp).
 std::vector<SegmentMatch> MatchSegments(const std::vector<Segment>& left, const std::vector<Segment>& right,
                                         int image_height, const SegmentMatcherOptions& options,
                                         int threads = 1, MatchStats* stats = nullptr);

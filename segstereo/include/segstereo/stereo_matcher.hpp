@@ -26,6 +26,7 @@
 #include "segstereo/segment_graph.hpp"
 #include "segstereo/segment_matcher.hpp"
 #include "segstereo/segmenter.hpp"
+#include "segstereo/threads.hpp"
 
 namespace segstereo {
 
@@ -107,7 +108,10 @@ struct MatcherOptions {
   double lr_tolerance = 1.0;  // > 0
 
   // Threads: the two views are segmented in parallel when >= 2, and the
-  // matching splits over this many. Output is bit-identical for any value. >= 1.
+  // matching splits over this many (a stage never starts more than it has
+  // pieces of work). Output is bit-identical for any value.
+  // [1, kMaxThreads] (1024, threads.hpp). If the system cannot start that
+  // many, Compute throws std::system_error (Python: RuntimeError).
   int threads = 2;
   // Keep the left and right label images in the result (4 bytes per pixel each).
   bool keep_labels = false;

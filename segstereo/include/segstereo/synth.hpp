@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "segstereo/image.hpp"
+#include "segstereo/threads.hpp"
 
 namespace segstereo {
 
@@ -104,8 +105,9 @@ struct SynthOptions {
   // ndisp = ceil(max gt over both views) + ndisp_margin, pixels, [1, 1e6]:
   // every gt value is < ndisp.
   int ndisp_margin = 1;
-  // Worker threads; 0 = std::thread::hardware_concurrency(). The output does
-  // not depend on it. [0, 1024].
+  // Worker threads; 0 = std::thread::hardware_concurrency(), at most one per
+  // 4 rows. The output does not depend on it. [0, kMaxThreads] (1024,
+  // threads.hpp).
   int threads = 0;
 
   static constexpr int kMinSize = 16;
