@@ -132,21 +132,27 @@ def test_simulate_releases_the_gil(pair):
     # A Python thread keeps running while another simulates: with the GIL
     # held it could not take a single step until the simulation returned.
     left, right = (np.ascontiguousarray(np.tile(a, (4, 4, 1))) for a in pair)
-    started, steps = threading.Event(), []
-    done = threading.Event()
+    started, done = threading.Event(), threading.Event()
+    steps, errors = 0, []
 
     def work():
         started.set()
-        hw.simulate(left, right, preset="zu9eg", ppc=1)
-        done.set()
+        try:
+            hw.simulate(left, right, preset="zu9eg", ppc=1)
+        except BaseException as e:  # reported below; `done` must be set either way
+            errors.append(e)
+        finally:
+            done.set()
 
     t = threading.Thread(target=work)
     t.start()
     started.wait()
     while not done.is_set():
-        steps.append(1)
+        steps += 1
     t.join()
-    assert len(steps) > 1
+    if errors:
+        raise errors[0]
+    assert steps > 1
 
 
 def _cli(*args, check=True):
