@@ -199,8 +199,10 @@ def _read_int_disparity(path: Path, divisor: float) -> np.ndarray:
 
 
 def _read_mask(path: Path) -> np.ndarray:
-    """Middlebury masks (often palette PNGs): read as grey, 255 = in the mask."""
-    return read_image(path, "grey") == 255
+    """Middlebury masks (often palette PNGs): read as grey, full scale (255, or
+    65535 for a 16-bit PNG) = in the mask."""
+    m = read_image(path, "grey")
+    return m == np.iinfo(m.dtype).max
 
 
 def _read_info_divisor(path: Path) -> float:

@@ -108,6 +108,10 @@ void MiddleburyCalib::Check() const {
   if (!cam1.allFinite()) throw InvalidArgument("MiddleburyCalib: cam1 must be finite");
   finite("doffs", doffs);
   finite("baseline", baseline);
+  // Depth is baseline * f / (d + doffs): a zero or negative baseline is a
+  // broken file, not a camera.
+  if (!(baseline > 0))
+    throw InvalidArgument("MiddleburyCalib: baseline must be > 0 (mm), got " + std::to_string(baseline));
   if (width < 1) throw InvalidArgument("MiddleburyCalib: width must be >= 1, got " + std::to_string(width));
   if (height < 1) throw InvalidArgument("MiddleburyCalib: height must be >= 1, got " + std::to_string(height));
   if (ndisp < 1) throw InvalidArgument("MiddleburyCalib: ndisp must be >= 1, got " + std::to_string(ndisp));
@@ -117,6 +121,9 @@ void MiddleburyCalib::Check() const {
   if (vmax) finite("vmax", *vmax);
   if (dyavg) finite("dyavg", *dyavg);
   if (dymax) finite("dymax", *dymax);
+  if (vmin && vmax && *vmin > *vmax)
+    throw InvalidArgument("MiddleburyCalib: vmin (" + std::to_string(*vmin) + ") must be <= vmax (" +
+                          std::to_string(*vmax) + ")");
   // Extra keys must read back as they are (ParseMiddleburyCalib): the reader
   // trims keys and values, skips lines starting with '#' and refuses a key
   // seen twice.
@@ -193,6 +200,11 @@ MiddleburyCalib ParseMiddleburyCalib(const std::string& text, const std::string&
   c.vmax = optional_number("vmax");
   c.dyavg = optional_number("dyavg");
   c.dymax = optional_number("dymax");
+  if (!(c.baseline > 0))
+    throw FormatError("'" + source + "': key 'baseline': must be > 0 (mm), got " + Trim(values["baseline"]));
+  if (c.vmin && c.vmax && *c.vmin > *c.vmax)
+    throw FormatError("'" + source + "': vmin (" + Trim(values["vmin"]) + ") is greater than vmax (" +
+                      Trim(values["vmax"]) + ")");
   for (const std::string& key : order)
     if (!KnownCalibKeys().count(key)) c.extra.emplace_back(key, values[key]);
   return c;

@@ -119,6 +119,12 @@ TEST(MiddleburyCalib, WriteChecksTheValues) {
   c.ndisp = 10;
   c.baseline = std::numeric_limits<double>::quiet_NaN();
   ExpectThrowWith<InvalidArgument>([&] { WriteMiddleburyCalib(dir.file("c.txt"), c); }, {"baseline"});
+  c.baseline = 0;
+  ExpectThrowWith<InvalidArgument>([&] { WriteMiddleburyCalib(dir.file("c.txt"), c); }, {"baseline", "> 0"});
+  c.baseline = 10;
+  c.vmin = 60.0;
+  c.vmax = 20.0;
+  ExpectThrowWith<InvalidArgument>([&] { WriteMiddleburyCalib(dir.file("c.txt"), c); }, {"vmin", "vmax"});
 }
 
 // An extra key or value the reader would refuse or read differently is
@@ -198,6 +204,9 @@ TEST(MiddleburyCalib, MalformedValuesNameFileAndKey) {
       {"cam0=[1 0 2; 0 one 3; 0 0 1]\n" + base.substr(base.find("cam1")) + "width=4\nheight=3\nndisp=16\n", "cam0",
        "not a number"},
       {base + "width=4\nheight=3\nndisp=16\nbaseline 10\n", "line 8", "key=value"},
+      {base.substr(0, base.find("baseline")) + "baseline=0\nwidth=4\nheight=3\nndisp=16\n", "baseline", "> 0"},
+      {base.substr(0, base.find("baseline")) + "baseline=-5\nwidth=4\nheight=3\nndisp=16\n", "baseline", "> 0"},
+      {base + "width=4\nheight=3\nndisp=16\nvmin=50\nvmax=20\n", "vmin", "greater than vmax"},
   };
   for (const Case& c : cases)
     ExpectThrowWith<FormatError>([&] { ParseMiddleburyCalib(c.text, "dir/calib.txt"); },

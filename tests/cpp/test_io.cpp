@@ -518,7 +518,7 @@ std::vector<Writer> Writers() {
       {"WriteMiddleburyCalib", "calib.txt",
        [](const std::string& f) {
          MiddleburyCalib c;
-         c.width = 64, c.height = 48, c.ndisp = 16;
+         c.width = 64, c.height = 48, c.ndisp = 16, c.baseline = 100;
          c.extra.emplace_back("note", std::string(6000, 'x'));  // larger than the limit below
          WriteMiddleburyCalib(f, c);
        }},

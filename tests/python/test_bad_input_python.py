@@ -430,3 +430,18 @@ def test_evaluate_rejects_masked_arrays(small_scene):
     # What the message says to do works, and evaluates only the unmasked half.
     r = segstereo.evaluate(disp, gt_m.filled(np.inf), ~np.ma.getmaskarray(gt_m))
     assert r.n == int(np.isfinite(gt[H // 2:]).sum())
+
+
+def test_sixteen_bit_masks_are_read_at_full_scale(scene_dir, tmp_path):
+    # A 16-bit mask0nocc.png marks its pixels 65535, not 255: read as 255 only,
+    # it would evaluate nothing (every metric NaN) without a word.
+    import shutil
+
+    d = tmp_path / "s16"
+    shutil.copytree(scene_dir, d)
+    m8 = sio.read_image(d / "mask0nocc.png", "grey")
+    sio.write_image(d / "mask0nocc.png", (m8.astype(np.uint16) * 257))
+    assert sio.read_image(d / "mask0nocc.png", "grey").dtype == np.uint16
+    s8, s16 = segstereo.load_scene(str(scene_dir)), segstereo.load_scene(str(d))
+    assert s16.mask.any()
+    np.testing.assert_array_equal(s16.mask, s8.mask)
