@@ -136,6 +136,7 @@ void BindMatch(py::module_& m) {
       .field("refine_min_step", &PlaneSelectorOptions::refine_min_step)
       .field("refine_margin", &PlaneSelectorOptions::refine_margin)
       .field("wavefronts", &PlaneSelectorOptions::wavefronts)
+      .field("own_fits", &PlaneSelectorOptions::own_fits)
       .def("check", &PlaneSelectorOptions::Check);
   OptionsClass<PlaneSmoothingOptions>(m, "PlaneSmoothingOptions",
                                       "Plane smoothing on the segment graph (plane_smoothing.hpp).")

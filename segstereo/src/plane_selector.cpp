@@ -59,7 +59,8 @@ namespace {
 void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::vector<Segment>* segments,
                       const SpanTable* table, const SegmentGroups* groups, const SegmentGraph& graph,
                       const std::vector<bool>& reliable, const PlaneSelectorOptions& o, std::vector<Plane>* planes,
-                      PlaneSelectorStats* stats, int threads, CensusImage32* right_census) {
+                      PlaneSelectorStats* stats, int threads, CensusImage32* right_census,
+                      const std::vector<Plane>* own_fits) {
   o.Check();
   CheckInputImage(left, "left");
   CheckInputImage(right, "right");
@@ -79,6 +80,16 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       throw InvalidArgument("SelectPlanes: plane " + std::to_string(i) +
                             " is marked valid but has a non-finite coefficient");
   }
+  if (own_fits && own_fits->size() != n)
+    throw InvalidArgument("SelectPlanes: own_fits has " + std::to_string(own_fits->size()) + " entries for " +
+                          std::to_string(n) + " units");
+  for (std::size_t i = 0; own_fits && i < n; ++i) {
+    const Plane& q = (*own_fits)[i];
+    if (q.valid && !(std::isfinite(q.a) && std::isfinite(q.b) && std::isfinite(q.c)))
+      throw InvalidArgument("SelectPlanes: own fit " + std::to_string(i) +
+                            " is marked valid but has a non-finite coefficient");
+  }
+  const std::vector<Plane>* const fits = o.own_fits ? own_fits : nullptr;
   PlaneSelectorStats st;
   if (o.passes == 0 || n == 0) {
     if (stats) *stats = st;
@@ -581,6 +592,18 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     // A reliable segment's own plane has the benefit of the doubt.
     double limit = own[i] * (reliable[i] && pl[i].valid ? o.keep_ratio : 1.0);
     int best_nb = -1;
+    // The unit's own fit, once (it never changes): its first scan.
+    if (fits && since < 0 && !reliable[i] && (*fits)[i].valid &&
+        !(pl[i].valid && (*fits)[i].a == pl[i].a && (*fits)[i].b == pl[i].b && (*fits)[i].c == pl[i].c)) {
+      const double c = cost(i, (*fits)[i], &sc->evaluations, &sc->cd);
+      if (c < limit) {
+        limit = c;
+        pl[i] = (*fits)[i];
+        own[i] = c;
+        changed[i] = 1;
+        changed_at[i] = clock;
+      }
+    }
     graph.ForEachNeighbour(static_cast<std::int32_t>(i), [&](std::int32_t nb, double) {
       if (!full && changed_at[static_cast<std::size_t>(nb)] <= since) return;
       const Plane& q = pl[static_cast<std::size_t>(nb)];
@@ -778,14 +801,16 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
                   const SegmentGroups* groups, const SegmentGraph& graph, const std::vector<bool>& reliable,
                   const PlaneSelectorOptions& options, std::vector<Plane>* planes, PlaneSelectorStats* stats,
                   int threads) {
-  SelectPlanesImpl(left, right, &segments, nullptr, groups, graph, reliable, options, planes, stats, threads, nullptr);
+  SelectPlanesImpl(left, right, &segments, nullptr, groups, graph, reliable, options, planes, stats, threads, nullptr,
+                   nullptr);
 }
 
 void SelectPlanes(const ImageView& left, const ImageView& right, const SpanTable& spans, const SegmentGroups& groups,
                   const SegmentGraph& graph, const std::vector<bool>& reliable, const PlaneSelectorOptions& options,
-                  std::vector<Plane>* planes, PlaneSelectorStats* stats, int threads, CensusImage32* right_census) {
+                  std::vector<Plane>* planes, PlaneSelectorStats* stats, int threads, CensusImage32* right_census,
+                  const std::vector<Plane>* own_fits) {
   SelectPlanesImpl(left, right, nullptr, &spans, &groups, graph, reliable, options, planes, stats, threads,
-                   right_census);
+                   right_census, own_fits);
 }
 
 }  // namespace segstereo

@@ -524,8 +524,10 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
     if (!right_census)  // (here rather than in SelectPlanes: its block comes from the pool)
       right_census = std::make_unique<CensusImage32>(right, NamedCensus(o.selection.pattern), 8 * o.threads,
                                                      handoff.get());
+    // The scanline path's own fits (support.planes), reliable or not; the
+    // descriptor path keeps only the matched segments' planes (up.planes).
     SelectPlanes(left, right, left_spans, lg, graph, up.reliable, pso, &fill.planes, &pss, o.threads,
-                 right_census.get());
+                 right_census.get(), scanline ? &support.planes : nullptr);
     right_census.reset();  // before painting allocates the output
     result.stats.selection_evaluations = pss.evaluations;
   }

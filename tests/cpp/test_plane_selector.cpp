@@ -309,5 +309,72 @@ TEST(PlaneSelector, RightCensusHandedInGivesTheSamePlanes) {
                InvalidArgument);
 }
 
+// A unit whose start plane is wrong and that no neighbour can correct (all
+// of them carry the same wrong offset) takes its own fit when it is given
+// one and it is not reliable; a reliable unit, or options.own_fits = false,
+// leaves the own fits unread. The wavefronts still give the plain sweep's
+// planes with own fits, and a wrong-sized or non-finite own_fits throws.
+TEST(PlaneSelector, UnreliableUnitsTryTheirOwnFit) {
+  Fixture f = Make(6);
+  const std::size_t n = f.groups.groups.size();
+  SegmentGraph graph(f.groups.groups, SegmentGraphOptions{});
+  const SpanTable table = MakeSpanTable(f.seg.segments);
+  const ImageView lv = f.scene.left.view(), rv = f.scene.right.view();
+  std::vector<Plane> start = f.truth;
+  for (Plane& p : start) p.c += 12.0;  // beyond the local search's reach (steps 2, 1, 0.5, 0.25)
+  const std::vector<Plane> fits = f.truth;
+  PlaneSelectorOptions o;
+  o.refine_area = -1;  // candidates only: what is chosen is exactly a candidate
+  auto close_units = [&](const std::vector<Plane>& planes) {
+    int close = 0;
+    for (std::size_t g = 0; g < n; ++g) {
+      const Segment& u = f.groups.groups[g];
+      close += u.area >= 200 && std::abs(planes[g](u.cx(), u.cy()) - f.truth[g](u.cx(), u.cy())) < 0.5;
+    }
+    return close;
+  };
+  int big = 0;
+  for (const Segment& u : f.groups.groups) big += u.area >= 200;
+  ASSERT_GT(big, 5);
+
+  const std::vector<bool> unreliable(n, false), reliable(n, true);
+  std::vector<Plane> with = start, without = start, trusted = start, trusted_without = start;
+  SelectPlanes(lv, rv, table, f.groups, graph, unreliable, o, &with, nullptr, 1, nullptr, &fits);
+  SelectPlanes(lv, rv, table, f.groups, graph, unreliable, o, &without, nullptr, 1, nullptr, nullptr);
+  SelectPlanes(lv, rv, table, f.groups, graph, reliable, o, &trusted, nullptr, 1, nullptr, &fits);
+  SelectPlanes(lv, rv, table, f.groups, graph, reliable, o, &trusted_without, nullptr, 1, nullptr, nullptr);
+  EXPECT_GT(close_units(with), big * 8 / 10) << close_units(with) << " of " << big;
+  // (A neighbour's wrong plane can pass close to a unit's truth at its centre by chance: a few.)
+  EXPECT_LT(close_units(without), big / 4) << close_units(without) << " of " << big;
+  ExpectSamePlanes(trusted, trusted_without, "reliable units do not read their own fits");
+  PlaneSelectorOptions off = o;
+  off.own_fits = false;
+  std::vector<Plane> ignored = start;
+  SelectPlanes(lv, rv, table, f.groups, graph, unreliable, off, &ignored, nullptr, 1, nullptr, &fits);
+  ExpectSamePlanes(ignored, without, "own_fits = false");
+
+  // Wavefronts with the local search on, against the plain sweep.
+  PlaneSelectorOptions full;
+  full.passes = 3;
+  full.wavefronts = false;
+  std::vector<Plane> ref = start;
+  SelectPlanes(lv, rv, table, f.groups, graph, unreliable, full, &ref, nullptr, 1, nullptr, &fits);
+  full.wavefronts = true;
+  for (int threads : {1, 2, 3}) {
+    std::vector<Plane> got = start;
+    SelectPlanes(lv, rv, table, f.groups, graph, unreliable, full, &got, nullptr, threads, nullptr, &fits);
+    ExpectSamePlanes(got, ref, "own fits, threads " + std::to_string(threads));
+  }
+
+  std::vector<Plane> short_fits(n - 1), odd = fits;
+  odd[n / 2].valid = true;
+  odd[n / 2].c = std::nan("");
+  std::vector<Plane> planes = start;
+  EXPECT_THROW(SelectPlanes(lv, rv, table, f.groups, graph, unreliable, o, &planes, nullptr, 1, nullptr, &short_fits),
+               InvalidArgument);
+  EXPECT_THROW(SelectPlanes(lv, rv, table, f.groups, graph, unreliable, o, &planes, nullptr, 1, nullptr, &odd),
+               InvalidArgument);
+}
+
 }  // namespace
 }  // namespace segstereo

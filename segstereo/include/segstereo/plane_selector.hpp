@@ -62,6 +62,12 @@ struct PlaneSelectorOptions {
   // reads only its neighbours' planes, and the wavefronts keep the order of
   // every adjacent pair).
   bool wavefronts = true;
+  // A unit whose plane is not its own (not reliable) also tries, on its
+  // first scan, the plane fitted to its own points (the own_fits argument
+  // of SelectPlanes): a fit too weakly supported to be trusted alone
+  // (few points, few inliers) is often closer than what the fill gave it
+  // from a neighbour. One cost per such unit. false: own fits are ignored.
+  bool own_fits = true;
   // Planes are evaluated clamped to this range.
   double min_disparity = 0.0;
   double max_disparity = 1e30;
@@ -96,9 +102,13 @@ void SelectPlanes(const ImageView& left, const ImageView& right, const std::vect
 // threads (census.hpp; the bands left are computed here, and it is complete
 // afterwards); it must be of `right` (the same view) and of options.pattern,
 // else InvalidArgument. Null: computed here. Identical planes either way.
+// own_fits: each unit's plane fitted to its own points, whether reliable or
+// not (entry i for unit i, invalid: none); with options.own_fits an extra
+// candidate of the units not marked reliable. Null: none. Its size must be
+// the units', else InvalidArgument.
 void SelectPlanes(const ImageView& left, const ImageView& right, const SpanTable& spans, const SegmentGroups& groups,
                   const SegmentGraph& graph, const std::vector<bool>& reliable, const PlaneSelectorOptions& options,
                   std::vector<Plane>* planes, PlaneSelectorStats* stats = nullptr, int threads = 1,
-                  CensusImage32* right_census = nullptr);
+                  CensusImage32* right_census = nullptr, const std::vector<Plane>* own_fits = nullptr);
 
 }  // namespace segstereo
