@@ -14,18 +14,7 @@ namespace {
 using testing::TempDir;
 using testing::WriteBytes;
 
-template <class E, class Fn>
-void ExpectThrowWith(Fn&& fn, std::initializer_list<std::string> needles) {
-  try {
-    fn();
-    ADD_FAILURE() << "no exception thrown";
-  } catch (const E& e) {
-    const std::string msg = e.what();
-    for (const std::string& n : needles) EXPECT_NE(msg.find(n), std::string::npos) << "'" << n << "' not in: " << msg;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "wrong exception type: " << e.what();
-  }
-}
+using testing::ExpectThrowWith;
 
 const char* kAdirondackQ =
     "cam0=[1038.018 0 322.037; 0 1038.018 243.393; 0 0 1]\n"

@@ -22,19 +22,7 @@ using testing::WriteBytes;
 
 const float kInf = std::numeric_limits<float>::infinity();
 
-// Expects `fn` to throw E with a message containing every needle.
-template <class E, class Fn>
-void ExpectThrowWith(Fn&& fn, std::initializer_list<std::string> needles) {
-  try {
-    fn();
-    ADD_FAILURE() << "no exception thrown";
-  } catch (const E& e) {
-    const std::string msg = e.what();
-    for (const std::string& n : needles) EXPECT_NE(msg.find(n), std::string::npos) << "'" << n << "' not in: " << msg;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "wrong exception type: " << e.what();
-  }
-}
+using testing::ExpectThrowWith;
 
 std::string FloatBytes(float v, bool little) {
   char b[4];

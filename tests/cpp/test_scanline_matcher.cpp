@@ -11,21 +11,12 @@
 #include "segstereo/segmenter.hpp"
 #include "segstereo/synth.hpp"
 
+#include "test_support.hpp"
+
 namespace segstereo {
 namespace {
 
-template <class E, class Fn>
-void ExpectThrowWith(Fn&& fn, std::initializer_list<std::string> needles) {
-  try {
-    fn();
-    ADD_FAILURE() << "no exception thrown";
-  } catch (const E& e) {
-    const std::string msg = e.what();
-    for (const std::string& n : needles) EXPECT_NE(msg.find(n), std::string::npos) << "'" << n << "' not in: " << msg;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "wrong exception type: " << e.what();
-  }
-}
+using testing::ExpectThrowWith;
 
 // A row of runs with the given widths and grey levels starting at x0 (sub-pixel
 // boundaries at the pixel edges), each run its own segment id.

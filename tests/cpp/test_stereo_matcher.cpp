@@ -33,18 +33,7 @@ EvalResult Score(const DisparityImage& d, const SynthScene& s) {
   return Evaluate(d.view(), s.gt.view(), s.nonocc.view(), EvalOptions{});
 }
 
-template <class E, class Fn>
-void ExpectThrowWith(Fn&& fn, std::initializer_list<std::string> needles) {
-  try {
-    fn();
-    ADD_FAILURE() << "no exception thrown";
-  } catch (const E& e) {
-    const std::string msg = e.what();
-    for (const std::string& n : needles) EXPECT_NE(msg.find(n), std::string::npos) << "'" << n << "' not in: " << msg;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "wrong exception type: " << e.what();
-  }
-}
+using testing::ExpectThrowWith;
 
 MatcherOptions Options(const SynthScene& s, MatcherPreset preset = MatcherPreset::kAccurate) {
   MatcherOptions o = PresetMatcherOptions(preset);
