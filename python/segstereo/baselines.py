@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from .io import _bool_arg
+from ._args import _bool_arg
 
 __all__ = ["sgbm", "SGBM_OPTIONS", "SGBM_MODES"]
 

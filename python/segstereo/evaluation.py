@@ -28,7 +28,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, TextI
 
 from . import methods as _methods
 from . import profiling
-from .io import _int_arg
+from ._args import _int_arg
 from .scenes import load_scene
 
 __all__ = ["EvalConfig", "evaluate_scene_dir", "run_evaluation", "summarise", "ratios_vs", "ProgressBar", "default_jobs",

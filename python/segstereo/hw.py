@@ -22,7 +22,7 @@ from typing import Any, Dict, Iterable, List, Optional, Sequence
 import numpy as np
 
 from . import _core
-from .io import _int_arg
+from ._args import _int_arg
 
 __all__ = [
     "SEGMENT_WORK_OFF",

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from .io import _real_arg
+from ._args import _real_arg
 
 # Sub-option structs of MatcherOptions, searched in this order for a flat
 # keyword name (names are unique across them; checked below).

@@ -7,7 +7,7 @@ from typing import Optional
 import numpy as np
 
 from . import _core
-from .io import _bool_arg, _real_arg
+from ._args import _bool_arg, _real_arg
 
 __all__ = ["evaluate", "EvalResult", "METRIC_KEYS", "metric_label", "downsample_disparity"]
 

@@ -20,7 +20,8 @@ from typing import Dict, List, Optional, Tuple, Union
 
 import numpy as np
 
-from .io import _int_arg, read_calib, read_image, read_kitti_calib, read_kitti_disparity, read_pfm
+from ._args import _int_arg
+from .io import read_calib, read_image, read_kitti_calib, read_kitti_disparity, read_pfm
 from .metrics import EvalResult, _reject_masked_arrays, downsample_disparity, evaluate
 
 __all__ = ["Scene", "ScoreReference", "load_scene", "list_scenes", "evaluate_scene", "scene_layout", "resize_scene"]

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from .io import _bool_arg, _int_arg
+from ._args import _bool_arg, _int_arg
 
 __all__ = ["Segmentation", "LineSegmenter", "segment", "segment_overlay", "segmenter_options"]
 

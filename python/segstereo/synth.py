@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from .io import _bool_arg, _int_arg
+from ._args import _bool_arg, _int_arg
 
 # Focal length as a multiple of the width and the baseline of the made-up
 # calibration. Disparities scale with the width, and so does f, so the depths

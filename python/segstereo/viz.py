@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .io import _real_arg
+from ._args import _real_arg
 
 __all__ = ["colorize_disparity", "to_rgb8", "to_grey8", "error_map", "label_colours", "label_overlay",
            "picture_factor", "shrink_picture", "ERROR_COLOURS"]
