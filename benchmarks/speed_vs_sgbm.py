@@ -4,8 +4,12 @@ single-thread OpenCV StereoSGBM, side by side in one run, on a real scene at
 Middlebury 2014 Q and H size and H upscaled 2x (cubic, about 6 MP; SGBM with
 the doubled disparity range), and on synthetic scenes of the same sizes.
 Each (input, method) is measured in a fresh process (peak RSS during the call
-minus RSS before it), `--repeats` calls per process. The three methods run
-in turn, input by input, and the whole is repeated `--rounds` times: this
+minus RSS before it), `--repeats` calls per process. SGBM is measured two
+ways: OpenCV's own call (segstereo.baselines.sgbm_opencv: the images passed
+without a copy, no padding, OpenCV's int16 output), which the speed-ups and
+the memory ratios are against, and the wrapper the evaluation uses
+(baselines.sgbm: 8-bit copies, left padding, float32 output; at 6 MP these
+cost about as much memory as SGBM itself). The methods run in turn, input by input, and the whole is repeated `--rounds` times: this
 host's speed drifts over seconds to minutes, so each round's ratio compares
 processes measured seconds apart. Times: the median over all calls; speed-up:
 the median of the rounds' ratios (their range in brackets); peak: the first
@@ -53,6 +57,8 @@ preset = spec.get("preset", "accurate")
 matcher = ss.Matcher(ndisp=ndisp, threads=spec["threads"], preset=preset) if spec.get("reuse") else None
 if spec["method"] == "sgbm":
     call = lambda: ss.baselines.sgbm(left, right, int(ndisp))
+elif spec["method"] == "sgbm_opencv":  # OpenCV's own call: no copies, no padding, int16 out
+    call = lambda: ss.baselines.sgbm_opencv(left, right, int(ndisp))
 elif matcher is not None:  # its first call maps the buffers, as match does on every call
     call = lambda: matcher.match(left, right)
 else:
@@ -118,8 +124,8 @@ def main(argv=None) -> int:
     unknown = set(args.presets) - set(ss_presets())
     if unknown:
         p.error(f"unknown presets {sorted(unknown)}; known: {list(ss_presets())}")
-    sg = ("sgbm", 1, None)
-    methods = [sg] + [("segstereo", t, pr) for pr in args.presets for t in (1, 2)]
+    cv, sg = ("sgbm_opencv", 1, None), ("sgbm", 1, None)
+    methods = [cv, sg] + [("segstereo", t, pr) for pr in args.presets for t in (1, 2)]
     res = {name: {m: [] for m in methods} for name, _ in inputs}  # per round: the child's result
     for _ in range(args.rounds):
         for name, spec in inputs:
@@ -128,26 +134,27 @@ def main(argv=None) -> int:
                 res[name][m].append(
                     measure(dict(spec, method=method, threads=threads, repeats=args.repeats, reuse=args.reuse,
                                  trim_every_call=args.trim_every_call, preset=preset or "accurate")))
-    print("| input | size | ndisp | preset | SGBM 1 thread [s] | segstereo 1 thread [s] | segstereo 2 threads [s] | "
-          "speed-up 1 thread | speed-up 2 threads | SGBM peak [MB] | segstereo peak 1 / 2 threads [MB] | "
-          "memory ratio (1 / 2 threads) |")
+    print("| input | size | ndisp | preset | SGBM 1 thread [s] (OpenCV call / wrapper) | segstereo 1 thread [s] | "
+          "segstereo 2 threads [s] | speed-up 1 thread | speed-up 2 threads | "
+          "SGBM peak [MB] (OpenCV call / wrapper) | segstereo peak 1 / 2 threads [MB] | memory ratio (1 / 2 threads) |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for (name, _), preset in [(i, pr) for i in inputs for pr in args.presets]:
         rounds = res[name]
         one, two = ("segstereo", 1, preset), ("segstereo", 2, preset)
-        med = {m: statistics.median(x["seconds"] for r in rounds[m] for x in r["runs"]) for m in (sg, one, two)}
-        peak = {m: statistics.median(r["runs"][0]["peak_mb"] for r in rounds[m]) for m in (sg, one, two)}
+        ms = (cv, sg, one, two)
+        med = {m: statistics.median(x["seconds"] for r in rounds[m] for x in r["runs"]) for m in ms}
+        peak = {m: statistics.median(r["runs"][0]["peak_mb"] for r in rounds[m]) for m in ms}
 
-        def speedup(m):
+        def speedup(m):  # against OpenCV's own call, round by round
             ratios = [statistics.median(x["seconds"] for x in a["runs"]) / statistics.median(x["seconds"] for x in b["runs"])
-                      for a, b in zip(rounds[sg], rounds[m])]
+                      for a, b in zip(rounds[cv], rounds[m])]
             return f"{statistics.median(ratios):.1f}x ({min(ratios):.1f}-{max(ratios):.1f})"
 
         r0 = rounds[sg][0]
-        print(f"| {name} | {r0['width']}x{r0['height']} | {r0['ndisp']} | {preset} | {med[sg]:.3f} | "
+        print(f"| {name} | {r0['width']}x{r0['height']} | {r0['ndisp']} | {preset} | {med[cv]:.3f} / {med[sg]:.3f} | "
               f"{med[one]:.3f} | {med[two]:.3f} | {speedup(one)} | {speedup(two)} | "
-              f"{peak[sg]:.0f} | {peak[one]:.0f} / {peak[two]:.0f} | "
-              f"{peak[one] / peak[sg]:.2f} / {peak[two] / peak[sg]:.2f} |",
+              f"{peak[cv]:.0f} / {peak[sg]:.0f} | {peak[one]:.0f} / {peak[two]:.0f} | "
+              f"{peak[one] / peak[cv]:.2f} / {peak[two] / peak[cv]:.2f} |",
               flush=True)
     return 0
 

@@ -1,4 +1,5 @@
 // Python bindings of sgbm.hpp.
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
 #include "numpy_convert.hpp"
@@ -42,6 +43,22 @@ void BindSgbm(py::module_& m) {
       },
       py::arg("left"), py::arg("right"), py::arg("options"),
       "OpenCV StereoSGBM on one thread: float32 disparity, +inf invalid.");
+  m.def(
+      "run_opencv_sgbm",
+      [](const py::handle& left, const py::handle& right, const SgbmOptions& options) {
+        ArrayImage l = ToInputImage(left, "sgbm_opencv: left");
+        ArrayImage r = ToInputImage(right, "sgbm_opencv: right");
+        py::array_t<std::int16_t> out({static_cast<py::ssize_t>(l.view.height), static_cast<py::ssize_t>(l.view.width)});
+        std::int16_t* const data = out.mutable_data();
+        const std::ptrdiff_t stride = static_cast<std::ptrdiff_t>(out.strides(0));
+        {
+          py::gil_scoped_release release;
+          RunOpenCvSgbm(l.view, r.view, options, data, stride);
+        }
+        return out;
+      },
+      py::arg("left"), py::arg("right"), py::arg("options"),
+      "OpenCV StereoSGBM as called directly (no copies, no padding): its int16 output (disparity * 16).");
 }
 
 }  // namespace segstereo::py_bind

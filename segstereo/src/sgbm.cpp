@@ -6,6 +6,7 @@
 #include <limits>
 #include <mutex>
 #include <string>
+#include <utility>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -104,6 +105,24 @@ int ToCvMode(SgbmMode mode) {
   throw InvalidArgument("SgbmOptions.mode: unknown mode");
 }
 
+// Penalties as RunSgbm derives them (cn: the channels OpenCV sees).
+std::pair<int, int> Penalties(const SgbmOptions& options, int cn) {
+  const int bs2 = options.block_size * options.block_size;
+  const int p1 = options.p1 > 0 ? options.p1 : 8 * cn * bs2;
+  const int p2 = options.p2 > 0 ? options.p2 : 32 * cn * bs2;
+  if (p2 <= p1)
+    throw InvalidArgument("SgbmOptions: p2 (" + std::to_string(p2) + (options.p2 > 0 ? "" : ", derived") +
+                          ") must be greater than p1 (" + std::to_string(p1) + (options.p1 > 0 ? "" : ", derived") + ")");
+  return {p1, p2};
+}
+
+cv::Ptr<cv::StereoSGBM> MakeSgbm(const SgbmOptions& options, int cn) {
+  const auto [p1, p2] = Penalties(options, cn);
+  return cv::StereoSGBM::create(options.min_disparity, options.NumDisparities(), options.block_size, p1, p2,
+                                options.disp12_max_diff, options.pre_filter_cap, options.uniqueness_ratio,
+                                options.speckle_window_size, options.speckle_range, ToCvMode(options.mode));
+}
+
 }  // namespace
 
 int SgbmOptions::NumDisparities() const { return ((ndisp + 15) / 16) * 16; }
@@ -151,12 +170,7 @@ DisparityImage RunSgbm(const ImageView& left, const ImageView& right, const Sgbm
   cv::Mat l8 = ToMat8(left, u16_factor), r8 = ToMat8(right, u16_factor);
 
   const int cn = l8.channels();
-  const int bs2 = options.block_size * options.block_size;
-  const int p1 = options.p1 > 0 ? options.p1 : 8 * cn * bs2;
-  const int p2 = options.p2 > 0 ? options.p2 : 32 * cn * bs2;
-  if (p2 <= p1)
-    throw InvalidArgument("SgbmOptions: p2 (" + std::to_string(p2) + (options.p2 > 0 ? "" : ", derived") +
-                          ") must be greater than p1 (" + std::to_string(p1) + (options.p1 > 0 ? "" : ", derived") + ")");
+  Penalties(options, cn);  // before the padding copies below
   const int num_disp = options.NumDisparities();
 
   // Pad so that OpenCV's never-matched border columns fall in the padding.
@@ -171,10 +185,7 @@ DisparityImage RunSgbm(const ImageView& left, const ImageView& right, const Sgbm
   {
     ScopedOpenCvSingleThread single_thread;
     try {
-      cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(
-          options.min_disparity, num_disp, options.block_size, p1, p2, options.disp12_max_diff, options.pre_filter_cap,
-          options.uniqueness_ratio, options.speckle_window_size, options.speckle_range, ToCvMode(options.mode));
-      sgbm->compute(l8, r8, raw);
+      MakeSgbm(options, cn)->compute(l8, r8, raw);
     } catch (const cv::Exception& e) {
       throw InvalidArgument(std::string("RunSgbm: OpenCV StereoSGBM failed on ") + left.Describe() + " input: " +
                             e.what());
@@ -194,6 +205,44 @@ DisparityImage RunSgbm(const ImageView& left, const ImageView& right, const Sgbm
       dst[x] = src[x] < invalid_below ? inf : static_cast<float>(src[x]) / 16.0f;
   }
   return out;
+}
+
+void RunOpenCvSgbm(const ImageView& left, const ImageView& right, const SgbmOptions& options, std::int16_t* out,
+                   std::ptrdiff_t out_stride) {
+  options.Check();
+  if (options.pad_left)
+    throw InvalidArgument("RunOpenCvSgbm: SgbmOptions.pad_left must be false (this call passes the views to OpenCV "
+                          "as they are)");
+  CheckInputImage(left, "RunOpenCvSgbm: left");
+  CheckInputImage(right, "RunOpenCvSgbm: right");
+  CheckSameShape(left, right, "RunOpenCvSgbm: left", "right");
+  if (left.type != PixelType::kU8 || (left.channels != 1 && left.channels != 3))
+    throw TypeMismatch("RunOpenCvSgbm: OpenCV's StereoSGBM takes uint8 views of 1 or 3 channels, got " +
+                       left.Describe() + " (RunSgbm converts other types)");
+  if (left.stride <= 0 || right.stride <= 0)
+    throw InvalidArgument("RunOpenCvSgbm: the views' rows must be in memory order (positive strides, got " +
+                          std::to_string(left.stride) + " and " + std::to_string(right.stride) + ")");
+  if (out == nullptr) throw InvalidArgument("RunOpenCvSgbm: out is null");
+  if (out_stride < static_cast<std::ptrdiff_t>(left.width) * 2)
+    throw InvalidArgument("RunOpenCvSgbm: out_stride " + std::to_string(out_stride) + " is below a row of " +
+                          std::to_string(left.width) + " int16 values");
+  const int cv_type = CV_8UC(left.channels);
+  // Headers on the caller's memory: no copy (OpenCV only reads the views).
+  const cv::Mat l(left.height, left.width, cv_type, const_cast<std::uint8_t*>(left.data), static_cast<std::size_t>(left.stride));
+  const cv::Mat r(right.height, right.width, cv_type, const_cast<std::uint8_t*>(right.data),
+                  static_cast<std::size_t>(right.stride));
+  cv::Mat disp(left.height, left.width, CV_16SC1, out, static_cast<std::size_t>(out_stride));
+  const void* const target = disp.data;
+  ScopedOpenCvSingleThread single_thread;
+  try {
+    MakeSgbm(options, left.channels)->compute(l, r, disp);
+  } catch (const cv::Exception& e) {
+    throw InvalidArgument(std::string("RunOpenCvSgbm: OpenCV StereoSGBM failed on ") + left.Describe() + " input: " +
+                          e.what());
+  }
+  // compute() keeps a header of the right size and type; had it allocated
+  // anew, the result would not be in the caller's buffer.
+  if (disp.data != target) throw InvalidArgument("RunOpenCvSgbm: OpenCV did not write into the given buffer");
 }
 
 }  // namespace segstereo

@@ -17,6 +17,8 @@
 namespace segstereo {
 namespace {
 
+using testing::ExpectThrowWith;
+
 const float kInf = std::numeric_limits<float>::infinity();
 
 // A random-texture pair with constant disparity `shift`: right(x) = left(x + shift).
@@ -221,6 +223,61 @@ TEST(Sgbm, BadInputs) {
   o = SgbmOptions();
   o.p1 = 5000;
   EXPECT_THROW(RunSgbm(a.view(), a.view(), o), InvalidArgument);
+}
+
+// The plain OpenCV call (benchmarks) is RunSgbm without its conversions:
+// the same disparities, in OpenCV's fixed point, in the caller's buffer.
+TEST(OpenCvSgbm, EqualsTheWrapperWithoutPaddingInFixedPoint) {
+  for (int c : {1, 3}) {
+    const Pair p = ShiftedPair(96, 24, c, 6, static_cast<unsigned>(c));
+    SgbmOptions o;
+    o.ndisp = 16;
+    o.min_disparity = 2;
+    o.pad_left = false;
+    const DisparityImage ref = RunSgbm(p.left.view(), p.right.view(), o);
+    // Rows wider than the image (stride 2 * 100 bytes), guard values around them.
+    const int stride = 100;
+    std::vector<std::int16_t> out(static_cast<std::size_t>(stride) * 24, std::int16_t{12345});
+    RunOpenCvSgbm(p.left.view(), p.right.view(), o, out.data(), stride * 2);
+    int valid = 0;
+    for (int y = 0; y < 24; ++y) {
+      for (int x = 0; x < 96; ++x) {
+        const std::int16_t v = out[static_cast<std::size_t>(y * stride + x)];
+        if (ref.at(x, y) == kInf) {
+          ASSERT_LT(v, o.min_disparity * 16) << x << "," << y;
+        } else {
+          ASSERT_EQ(static_cast<float>(v) / 16.0f, ref.at(x, y)) << x << "," << y;
+          ++valid;
+        }
+      }
+      for (int x = 96; x < stride; ++x) ASSERT_EQ(out[static_cast<std::size_t>(y * stride + x)], 12345);
+    }
+    EXPECT_GT(valid, 96 * 24 / 2) << c;  // not all invalid: the comparison compared something
+  }
+}
+
+TEST(OpenCvSgbm, RefusesWhatItWouldHaveToConvert) {
+  const Pair p = ShiftedPair(32, 16, 3, 2);
+  std::vector<std::int16_t> out(32 * 16);
+  SgbmOptions o;
+  o.ndisp = 16;
+  // pad_left is RunSgbm's (true by default): this call does not pad.
+  ExpectThrowWith<InvalidArgument>([&] { RunOpenCvSgbm(p.left.view(), p.right.view(), o, out.data(), 64); },
+                                   {"pad_left"});
+  o.pad_left = false;
+  const Image<std::uint16_t> w16(32, 16, 3);
+  ExpectThrowWith<TypeMismatch>([&] { RunOpenCvSgbm(w16.view(), w16.view(), o, out.data(), 64); }, {"uint8"});
+  const Image<std::uint8_t> four(32, 16, 4);
+  ExpectThrowWith<TypeMismatch>([&] { RunOpenCvSgbm(four.view(), four.view(), o, out.data(), 64); }, {"1 or 3"});
+  const Image<std::uint8_t> other(32, 17, 3);
+  EXPECT_THROW(RunOpenCvSgbm(p.left.view(), other.view(), o, out.data(), 64), InvalidArgument);
+  ExpectThrowWith<InvalidArgument>([&] { RunOpenCvSgbm(p.left.view(), p.right.view(), o, out.data(), 62); },
+                                   {"out_stride"});
+  ExpectThrowWith<InvalidArgument>([&] { RunOpenCvSgbm(p.left.view(), p.right.view(), o, nullptr, 64); }, {"null"});
+  ImageView flipped = p.left.view();
+  flipped.data = p.left.view().row<std::uint8_t>(15);
+  flipped.stride = -flipped.stride;
+  ExpectThrowWith<InvalidArgument>([&] { RunOpenCvSgbm(flipped, flipped, o, out.data(), 64); }, {"positive strides"});
 }
 
 TEST(Sgbm, PlausibleOnAdirondackQ) {

@@ -116,3 +116,40 @@ def test_threads_give_the_same_result():
     with ThreadPoolExecutor(4) as pool:
         results = list(pool.map(lambda _: sgbm(left, right, 16), range(8)))
     assert all(np.array_equal(r, ref) for r in results)
+
+
+def test_opencv_call_is_the_wrapper_without_its_conversions():
+    """sgbm_opencv (what the speed benchmark measures SGBM by) gives the
+    wrapper's unpadded disparities in OpenCV's fixed point."""
+    from segstereo.baselines import sgbm_opencv
+    for channels in (1, 3):
+        left, right = shifted_pair(shift=5, channels=channels, seed=channels)
+        ref = sgbm(left, right, 16, min_disparity=1, pad_left=False)
+        raw = sgbm_opencv(left, right, 16, min_disparity=1)
+        assert raw.dtype == np.int16 and raw.shape == left.shape[:2]
+        valid = np.isfinite(ref)
+        assert valid.mean() > 0.5
+        np.testing.assert_array_equal(raw[valid] / 16.0, ref[valid])
+        assert (raw[~valid] < 16).all()  # below min_disparity * 16: no match
+    # A column-strided view (the binding copies it) gives the same.
+    left, right = shifted_pair(w=240, shift=5)
+    np.testing.assert_array_equal(sgbm_opencv(left[:, ::2], right[:, ::2], 16),
+                                  sgbm_opencv(np.ascontiguousarray(left[:, ::2]), np.ascontiguousarray(right[:, ::2]), 16))
+
+
+def test_opencv_call_refuses_what_it_would_have_to_convert():
+    from segstereo.baselines import sgbm_opencv
+    left, right = shifted_pair()
+    with pytest.raises(ValueError, match="pad_left"):
+        sgbm_opencv(left, right, 16, pad_left=True)
+    with pytest.raises(TypeError, match="uint8"):
+        sgbm_opencv(left.astype(np.uint16), right.astype(np.uint16), 16)
+    four = np.dstack([left, left[:, :, :1]])
+    with pytest.raises(TypeError, match="1 or 3"):
+        sgbm_opencv(four, four, 16)
+    with pytest.raises(ValueError, match="positive strides"):
+        sgbm_opencv(left[::-1], right[::-1], 16)
+    with pytest.raises(ValueError):
+        sgbm_opencv(left, right[:-1], 16)
+    with pytest.raises(TypeError, match="unknown option"):
+        sgbm_opencv(left, right, 16, blocksize=5)

@@ -72,4 +72,18 @@ struct SgbmOptions {
 // point / 16), +inf where OpenCV reports no match.
 DisparityImage RunSgbm(const ImageView& left, const ImageView& right, const SgbmOptions& options = SgbmOptions());
 
+// cv::StereoSGBM as a user calls it, for measuring OpenCV's own time and
+// memory (benchmarks/speed_vs_sgbm.py): RunSgbm's conversions (8-bit copies
+// of the views, the left padding, the float32 output) cost as much memory as
+// SGBM itself at 6 MP, so they must not count as SGBM's. The views are
+// passed to OpenCV without a copy (uint8, 1 or 3 channels, rows of any
+// stride), nothing is padded, and OpenCV's own int16 output (disparity * 16;
+// (min_disparity - 1) * 16 where there is no match; the leftmost
+// min_disparity + NumDisparities() columns never match) is written into
+// out[0 .. height) rows of out_stride bytes, which the caller owns. One
+// OpenCV thread, as RunSgbm. Throws InvalidArgument for pad_left (this call
+// does not pad) and TypeMismatch for other input types.
+void RunOpenCvSgbm(const ImageView& left, const ImageView& right, const SgbmOptions& options, std::int16_t* out,
+                   std::ptrdiff_t out_stride);
+
 }  // namespace segstereo
