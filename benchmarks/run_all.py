@@ -48,6 +48,7 @@ from segstereo import cli, evaluation, methods, profiling
 from segstereo.scenes import list_scenes, load_scene
 
 REPO = Path(__file__).resolve().parents[1]
+OPENCV_SGBM = "sgbm-opencv"  # _measure.py's name for OpenCV's own call (not an evaluation method)
 MEASURE = Path(__file__).resolve().with_name("_measure.py")
 
 FULL_SIZES = [0.1, 0.35, 1.0, 2.5, 6.0, 12.0, 25.0]
@@ -212,11 +213,14 @@ def scaling_markdown(records: List[Dict[str, Any]], meths: List[str], real, real
          f"only smooths), and its bad2.0 counts in the resized pixels, so on *real* the accuracy at large sizes "
          f"measures robustness to smooth, weakly textured images rather than what a real high-resolution sensor "
          f"would give; *synth* renders every size with full detail.", ""]
-    others = [m for m in meths if m != "sgbm"]
+    others = [m for m in meths if m not in ("sgbm", OPENCV_SGBM)]
+    # Ratios against OpenCV's own call when it was measured (the wrapper's
+    # conversions are the evaluation's, not SGBM's).
+    base = OPENCV_SGBM if OPENCV_SGBM in meths else "sgbm" if "sgbm" in meths else None
     header = ["input", "size", "MP", "ndisp"]
     for m in meths:
-        header += [f"{m} [s]", f"{m} bad2.0"]
-    header += [f"{m} / sgbm" for m in others if "sgbm" in meths]
+        header += [f"{m} [s]"] + ([] if m == OPENCV_SGBM else [f"{m} bad2.0"])
+    header += [f"{m} / {base}" for m in others if base]
     body = []
     for rec in records:
         row = [rec["series"], f"{rec['width']}x{rec['height']}", f(rec["width"] * rec["height"] / 1e6),
@@ -225,13 +229,14 @@ def scaling_markdown(records: List[Dict[str, Any]], meths: List[str], real, real
         for m in meths:
             res = rec["results"][m]
             if "skipped" in res:
-                row += [f"skipped ({res['skipped']})", "-"]
+                row += [f"skipped ({res['skipped']})"] + ([] if m == OPENCV_SGBM else ["-"])
                 med[m] = None
             else:
                 med[m] = statistics.median(res["seconds"])
-                row += [f(med[m], "{:.3f}"), f((res.get("metrics") or {}).get("bad2_0"))]
-        if "sgbm" in meths:
-            row += [ratio(med[m], med["sgbm"]) for m in others]
+                row += [f(med[m], "{:.3f}")] + (
+                    [] if m == OPENCV_SGBM else [f((res.get("metrics") or {}).get("bad2_0"))])
+        if base:
+            row += [ratio(med[m], med[base]) for m in others]
         body.append(row)
     L += table(header, body) + [""]
 
@@ -256,8 +261,15 @@ def memory_markdown(records: List[Dict[str, Any]], meths: List[str]) -> List[str
     L = ["## 3. Peak memory", "",
          "Peak resident memory of the first call in a fresh process minus the resident memory just before it "
          "(Linux VmHWM after a clear_refs reset; MB), so the input images, which exist before the call, are not "
-         "counted; their size (left + right) is given for reference.", ""]
+         "counted; their size (left + right) is given for reference. "
+         f"*{OPENCV_SGBM}* is OpenCV's StereoSGBM as a user calls it (`segstereo.baselines.sgbm_opencv`: the "
+         "images passed without a copy, no padding, OpenCV's int16 output); *sgbm* is the evaluation's wrapper "
+         "(8-bit copies of the images, left padding, float32 output), whose conversions cost about as much "
+         "memory as SGBM itself. The ratio is against the former.", ""]
+    others = [m for m in meths if m not in ("sgbm", OPENCV_SGBM)]
+    base = OPENCV_SGBM if OPENCV_SGBM in meths else "sgbm" if "sgbm" in meths else None
     header = ["input", "size", "MP", "input [MB]"] + [f"{m} peak [MB]" for m in meths]
+    header += [f"{m} / {base}" for m in others if base]
     body = []
     for rec in records:
         res0 = next((r for r in rec["results"].values() if "input_mb" in r), None)
@@ -266,6 +278,10 @@ def memory_markdown(records: List[Dict[str, Any]], meths: List[str]) -> List[str
         for m in meths:
             res = rec["results"][m]
             row.append("skipped" if "skipped" in res else f(res["peak_mb"][0], "{:.1f}"))
+        if base:
+            peak = {m: (None if "skipped" in rec["results"][m] else rec["results"][m]["peak_mb"][0])
+                    for m in others + [base]}
+            row += [ratio(peak[m], peak[base]) for m in others]
         body.append(row)
     return L + table(header, body) + [""]
 
@@ -409,13 +425,15 @@ def main(argv: Optional[List[str]] = None) -> int:
     if not args.skip_accuracy:
         body += section_accuracy(data_root, meths, log)
     log("scaling: " + ", ".join(f"{mp:g}" for mp in sizes) + " MP")
-    records, real = section_scaling(measurer, sizes, meths, data_root / args.real_scene)
-    body += scaling_markdown(records, meths, real, data_root / args.real_scene, budget, repeats)
+    # OpenCV's own SGBM call beside the wrapper, for the time and memory ratios.
+    scaled = meths + ([OPENCV_SGBM] if "sgbm" in meths else [])
+    records, real = section_scaling(measurer, sizes, scaled, data_root / args.real_scene)
+    body += scaling_markdown(records, scaled, real, data_root / args.real_scene, budget, repeats)
     out_path = Path(args.out)
     chart = out_path.parent / "benchmarks" / "scaling.png"
-    scaling_chart(records, meths, chart)
+    scaling_chart(records, scaled, chart)
     body += [f"![time against megapixels]({os.path.relpath(chart, out_path.parent)})", ""]
-    body += memory_markdown(records, meths)
+    body += memory_markdown(records, scaled)
     body += section_matching(measurer, data_root, args.matching_scene, meths, log)
     body += section_hardware(log, args.hw or ("analytic" if args.quick else "simulate"))
     load_after = os.getloadavg()

@@ -41,6 +41,16 @@ def test_run_all_writes_every_section(tmp_path, capsys):
     assert "segstereo hw --table" in hwsec and "| 1080p60 (1920x1080) | z7020 |" in hwsec
     memory = md.split("## 3. Peak memory")[1].split("## 4.")[0]
     assert len([ln for ln in memory.splitlines() if ln.startswith(("| synth |", "| real |"))]) == 4
+    # OpenCV's own SGBM call is measured beside the wrapper, and the ratios are against it.
+    assert "| sgbm-opencv [s] |" in scaling and "| segstereo / sgbm-opencv |" in scaling
+    assert "sgbm-opencv bad2.0" not in scaling  # it has no float32 output to score
+    assert "| sgbm-opencv peak [MB] | segstereo / sgbm-opencv |" in memory
+    for ln in memory.splitlines():
+        if ln.startswith(("| synth |", "| real |")):
+            cells = [c.strip() for c in ln.strip("|").split("|")]
+            seg, cv, r = float(cells[4]), float(cells[6]), float(cells[7])
+            # (the cells are rounded to 0.1 MB, the ratio to 0.01)
+            assert cv > 0.05 and (seg - 0.05) / (cv + 0.05) - 0.005 <= r <= (seg + 0.05) / (cv - 0.05) + 0.005, ln
 
 
 def test_time_budget_skips_and_says_so(tmp_path):
@@ -77,6 +87,12 @@ def test_speed_benchmark_measures_every_preset_against_one_sgbm(capsys):
     assert [r[3] for r in rows] == ["accurate", "fast"]
     assert rows[0][4] == rows[1][4]  # the same SGBM processes for both rows
     for r in rows:
+        cv, wrapper = (float(v) for v in r[4].split(" / "))  # OpenCV's own call, the wrapper
+        assert cv > 0 and wrapper > 0
+        peak_cv, peak_wrapper = (float(v) for v in r[9].split(" / "))
+        peak_one = float(r[10].split(" / ")[0])
+        ratio = float(r[11].split(" / ")[0])  # against OpenCV's call (the peaks are rounded to 1 MB)
+        assert peak_cv >= 1 and (peak_one - 0.5) / (peak_cv + 0.5) - 0.005 <= ratio <= (peak_one + 0.5) / (peak_cv - 0.5) + 0.005
         assert float(r[5]) > 0 and float(r[6]) > 0 and r[7].endswith(")")
     try:
         mod.main(args + ["--presets", "quick"])
