@@ -33,18 +33,21 @@ void CheckSizes(std::size_t segments, std::size_t values, const char* what) {
 
 }  // namespace
 
-void PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, int width, int height,
-                    const RasterOptions& options, int threads, DisparityImage* out_image) {
+namespace {
+
+// Entry i painted with plane_of(i) (null: no plane).
+template <class PlaneOf>
+void Paint(const SpanTable& table, const PlaneOf& plane_of, int width, int height, const RasterOptions& options,
+           int threads, DisparityImage* out_image) {
   if (out_image == nullptr) throw InvalidArgument("PaintDisparity: out is null");
   options.Check();
   table.Check();
-  CheckSizes(table.size(), planes.size(), "planes");
   if (threads < 1 || threads > kMaxThreads)
     throw InvalidArgument("PaintDisparity: threads must be in [1, " + std::to_string(kMaxThreads) + "], got " +
                           std::to_string(threads));
   // The painted spans checked once, before the bands skip segments by their rows.
   for (std::size_t i = 0; i < table.size(); ++i)
-    if (planes[i].valid)
+    if (plane_of(i).valid)
       for (const Span* s = table.begin(i); s != table.end(i); ++s) CheckSpan(*s, width, height, static_cast<std::int32_t>(i));
   // (Reset keeps the image's storage when it is large enough.)
   DisparityImage& out = *out_image;
@@ -59,8 +62,9 @@ void PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, in
       const int y0 = static_cast<int>(static_cast<std::int64_t>(height) * static_cast<std::int64_t>(b) / bands);
       const int y1 = static_cast<int>(static_cast<std::int64_t>(height) * static_cast<std::int64_t>(b + 1) / bands);
       for (std::size_t i = 0; i < table.size(); ++i) {
-        const Plane& p = planes[i];
-        if (!p.valid || table.y1[i] < y0 || table.y0[i] >= y1) continue;
+        if (table.y1[i] < y0 || table.y0[i] >= y1) continue;
+        const Plane& p = plane_of(i);
+        if (!p.valid) continue;
         for (const Span* s = table.begin(i); s != table.end(i); ++s) {
           if (s->y < y0 || s->y >= y1) continue;
           float* row = out.row(s->y);
@@ -72,6 +76,25 @@ void PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, in
       }
     }
   });
+}
+
+}  // namespace
+
+void PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, int width, int height,
+                    const RasterOptions& options, int threads, DisparityImage* out_image) {
+  CheckSizes(table.size(), planes.size(), "planes");
+  Paint(table, [&](std::size_t i) -> const Plane& { return planes[i]; }, width, height, options, threads, out_image);
+}
+
+void PaintDisparity(const SpanTable& table, const std::vector<std::int32_t>& plane_of, const std::vector<Plane>& planes,
+                    int width, int height, const RasterOptions& options, int threads, DisparityImage* out_image) {
+  CheckSizes(table.size(), plane_of.size(), "plane_of");
+  for (std::size_t i = 0; i < plane_of.size(); ++i)
+    if (plane_of[i] < 0 || static_cast<std::size_t>(plane_of[i]) >= planes.size())
+      throw InvalidArgument("PaintDisparity: plane_of[" + std::to_string(i) + "] = " + std::to_string(plane_of[i]) +
+                            " is not one of the " + std::to_string(planes.size()) + " planes");
+  Paint(table, [&](std::size_t i) -> const Plane& { return planes[static_cast<std::size_t>(plane_of[i])]; }, width,
+        height, options, threads, out_image);
 }
 
 DisparityImage PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, int width, int height,

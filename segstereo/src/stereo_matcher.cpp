@@ -475,6 +475,10 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
     ScanlineStats sst;
     const auto edge_matches = MatchScanlines(lrows, rrows, sco, &sst, o.threads);
     support = FitSegmentPlanes(lrows, edge_matches, nu, o.segment_planes, o.plane);
+    // The sampled rows are done with: freed now, their heap blocks serve the
+    // graph and the fill below instead of new pages (peak memory).
+    std::vector<SampledRow>().swap(lrows);
+    std::vector<SampledRow>().swap(rrows);
     result.stats.sampled_rows = sst.rows;
     result.stats.left_edges = sst.left_edges;
     result.stats.right_edges = sst.right_edges;
@@ -535,9 +539,9 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   const auto t5 = Clock::now();
 
   // 5. Dense disparity (each segment painted with its group's plane).
+  // Each segment with its group's plane; the planes per segment (the
+  // result's) are made at the end, once the working data is freed.
   const std::size_t nl = left_spans.size();  // left segments
-  std::vector<Plane> seg_planes(nl);
-  for (std::size_t i = 0; i < nl; ++i) seg_planes[i] = fill.planes[static_cast<std::size_t>(lg.group_of[i])];
   RasterOptions ro;
   ro.min_disparity = o.min_disparity;
   ro.max_disparity = o.max_disparity;
@@ -545,7 +549,7 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   // caller's image instead, a call that keeps nothing unmaps it now.
   if (result.disparity.empty()) result.disparity = DisparityImage(PageAllocator<float>(handoff));
   else if (!ws_) handoff->Clear();
-  PaintDisparity(left_spans, seg_planes, width, height, ro, o.threads, &result.disparity);
+  PaintDisparity(left_spans, lg.group_of, fill.planes, width, height, ro, o.threads, &result.disparity);
   if (o.keep_confidence) {
     std::vector<float> conf(nl, 0.0f);
     for (std::size_t i = 0; i < nl; ++i) {
@@ -560,6 +564,14 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
     result.labels = PaintLabels(ls, width, height);
     result.right_labels = PaintLabels(rs, width, height);
   }
+  // Nothing below reads the spans, the graph or the edge points: their heap
+  // blocks serve the result's per-segment arrays instead (peak memory).
+  SpanTable().spans.swap(left_spans.spans);
+  SpanTable().offset.swap(left_spans.offset);
+  SpanTable().y0.swap(left_spans.y0);
+  SpanTable().y1.swap(left_spans.y1);
+  { SegmentGraph freed = std::move(graph); }
+  { SegmentPlanes freed = std::move(support); }
   const auto t6 = Clock::now();
 
   // 6. Optional census refinement around the planes.
@@ -610,7 +622,8 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
     result.reliable[i] = up.reliable[g];
     result.plane_source[i] = fill.source[g];
   }
-  result.planes = std::move(seg_planes);
+  result.planes.resize(nl);
+  for (std::size_t i = 0; i < nl; ++i) result.planes[i] = fill.planes[static_cast<std::size_t>(lg.group_of[i])];
   result.matches = std::move(matches);
   MatchTimings& tm = result.timings;
   // With two threads the views run side by side: the longer view's time.

@@ -2,6 +2,7 @@
 // construction), or with a per-segment value.
 #pragma once
 
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -36,6 +37,11 @@ DisparityImage PaintDisparity(const SpanTable& table, const std::vector<Plane>& 
 // checked before *out is touched.
 void PaintDisparity(const SpanTable& table, const std::vector<Plane>& planes, int width, int height,
                     const RasterOptions& options, int threads, DisparityImage* out);
+// The same with entry i painted with planes[plane_of[i]] (e.g. each segment
+// with its group's plane, without a plane per segment; the matcher paints
+// so). Every plane_of value must index planes, else InvalidArgument.
+void PaintDisparity(const SpanTable& table, const std::vector<std::int32_t>& plane_of, const std::vector<Plane>& planes,
+                    int width, int height, const RasterOptions& options, int threads, DisparityImage* out);
 DisparityImage PaintDisparity(const std::vector<Segment>& segments, const std::vector<Plane>& planes, int width,
                               int height, const RasterOptions& options, int threads = 1);
 
