@@ -1,7 +1,5 @@
 #include "segstereo/census.hpp"
 
-#include <cstring>
-
 #include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
@@ -362,12 +360,7 @@ CensusImage32::CensusImage32(const ImageView& view, const CensusPattern& pattern
                           " comparisons; at most 32 fit a 32-bit word");
   CheckInputImage(view, "CensusImage32 view");
   bands_ = std::clamp(bands, 1, view.height);
-  const int bits = static_cast<int>(pattern_.pairs.size());
-  word_bytes_ = (bits + 7) / 8;
-  mask_ = bits >= 32 ? ~std::uint32_t{0} : (std::uint32_t{1} << bits) - 1;
-  // One word more than the pixels: room for Load's 4-byte read of the last one.
-  words_ = PageArray<std::uint32_t>(static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height) + 1,
-                                    pool);
+  words_ = PageArray<std::uint32_t>(static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.height), pool);
 }
 
 bool CensusImage32::ComputeNext() {
@@ -381,24 +374,10 @@ bool CensusImage32::ComputeNext() {
     GreyRowRing grey(view_, pattern_.radius_y());
     std::vector<std::uint16_t> scratch;
     std::vector<const std::uint16_t*> rows;
-    std::vector<std::uint32_t> row(static_cast<std::size_t>(w));
-    std::uint8_t* const out = reinterpret_cast<std::uint8_t*>(words_.get());
-    const std::size_t wb = static_cast<std::size_t>(word_bytes_);
+    std::uint32_t* out = words_.get();
     for (int y = y0; y < y1; ++y) {
       grey.Window(y, &rows);
-      std::uint8_t* const dst = out + static_cast<std::size_t>(y) * static_cast<std::size_t>(w) * wb;
-      if (wb == 4) {
-        CensusRow32(rows.data(), w, pattern_, reinterpret_cast<std::uint32_t*>(dst), &scratch);
-        continue;
-      }
-      CensusRow32(rows.data(), w, pattern_, row.data(), &scratch);
-      // Packed: 4-byte stores overlapping the next words (overwritten by
-      // them); the words whose 4 bytes would leave the row exactly wb bytes
-      // (the next row may be another thread's band).
-      const int fast = std::max(0, w - static_cast<int>((4 + wb - 1) / wb));
-      int x = 0;
-      for (; x < fast; ++x) std::memcpy(dst + static_cast<std::size_t>(x) * wb, &row[static_cast<std::size_t>(x)], 4);
-      for (; x < w; ++x) std::memcpy(dst + static_cast<std::size_t>(x) * wb, &row[static_cast<std::size_t>(x)], wb);
+      CensusRow32(rows.data(), w, pattern_, out + static_cast<std::size_t>(y) * static_cast<std::size_t>(w), &scratch);
     }
   } catch (...) {
     failed_.store(true);  // nobody may wait for this band

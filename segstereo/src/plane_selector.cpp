@@ -254,13 +254,7 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
   const int census_tasks = right_census->bands() - right_census->bands_done();
   run(static_cast<std::size_t>(std::max(census_tasks, 0)), [&](std::size_t, int) { right_census->ComputeNext(); });
   right_census->Finish();  // bands other threads still compute, if any
-  // The right census, packed (census.hpp: word_bytes() bytes per pixel).
-  const std::uint8_t* const census_bytes = right_census->bytes();
-  const std::size_t wb = static_cast<std::size_t>(right_census->word_bytes());
-  const CensusImage32& rc = *right_census;
-  auto census_row = [&](std::int32_t y) {
-    return census_bytes + static_cast<std::size_t>(y) * static_cast<std::size_t>(w) * wb;
-  };
+  const std::uint32_t* const census_words = right_census->data();
   const double outside = o.outside_cost * bits;
   // Costs are computed on disparities in fixed point (1/256 px): the floor
   // and the interpolation weight are then a shift and a mask, the sums are
@@ -298,15 +292,14 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     const std::int64_t x0 = s.x - fl;  // right pixel at disparity floor(d)
     const std::int64_t x1 = x0 - 1;    // ... at floor(d) + 1
     if (x1 < 0 || x0 >= w) return -1;
-    const std::uint8_t* row = census_row(s.y);
-    return (kOne - f) * __builtin_popcount(s.census ^ rc.Load(row + static_cast<std::size_t>(x0) * wb)) +
-           f * __builtin_popcount(s.census ^ rc.Load(row + static_cast<std::size_t>(x1) * wb));
+    const std::uint32_t* row = census_words + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
+    return (kOne - f) * __builtin_popcount(s.census ^ row[x0]) + f * __builtin_popcount(s.census ^ row[x1]);
   };
   // Two passes. The first computes each sample's fixed-point disparity, and
   // from it the index of the right census word at floor(d) (-1: the
   // correspondence leaves the right view, as in term) and the fraction,
   // and prefetches that word; the second sums the terms from them. The
-  // census reads are at random (the image is 17 MB at 6 MP); issued together
+  // census reads are at random (the image is 23 MB at 6 MP); issued together
   // they overlap instead of stalling one after another. The terms are
   // term's, in the same order.
 #if defined(__SSE4_1__)
@@ -350,7 +343,7 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       if (x0 >= 1 && x0 < w) {
         at[k] = static_cast<std::int64_t>(y) * w + x0;
 #if defined(__GNUC__) || defined(__clang__)
-        __builtin_prefetch(census_bytes + static_cast<std::size_t>(at[k] - 1) * wb);
+        __builtin_prefetch(census_words + at[k] - 1);
 #endif
       } else {
         at[k] = -1;
@@ -387,10 +380,10 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
         ++out;
         continue;
       }
-      const std::uint8_t* wd = census_bytes + static_cast<std::size_t>(at[k]) * wb;  // floor(d); wd - wb: floor(d) + 1
+      const std::uint32_t* wd = census_words + at[k];  // wd[0]: floor(d), wd[-1]: floor(d) + 1
       const std::uint32_t c = samples[b + k].census;
       const std::int64_t f = fr[k];
-      sum += (kOne - f) * __builtin_popcount(c ^ rc.Load(wd)) + f * __builtin_popcount(c ^ rc.Load(wd - wb));
+      sum += (kOne - f) * __builtin_popcount(c ^ wd[0]) + f * __builtin_popcount(c ^ wd[-1]);
     }
     ++*evaluations;
     return finish(sum, out, m);
@@ -434,9 +427,9 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
       const std::int64_t hi = std::min<std::int64_t>(w - 1, static_cast<std::int64_t>(s.x) - b + kLocal);
       const std::int64_t lo = std::max<std::int64_t>(0, static_cast<std::int64_t>(s.x) - b - kLocal - 1);
       if (lo <= hi) {
-        const std::uint8_t* row = census_row(s.y);
-        __builtin_prefetch(row + static_cast<std::size_t>(lo) * wb);
-        __builtin_prefetch(row + static_cast<std::size_t>(hi) * wb);
+        const std::uint32_t* row = census_words + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
+        __builtin_prefetch(row + lo);
+        __builtin_prefetch(row + hi);
       }
 #else
       (void)s;
@@ -471,20 +464,18 @@ void SelectPlanesImpl(const ImageView& left, const ImageView& right, const std::
     for (k = 0; k < m; ++k) {
       const Sample& s = smp[k];
       const std::int32_t b = sc->base[k];
-      const std::uint8_t* row = census_row(s.y);
+      const std::uint32_t* row = census_words + static_cast<std::size_t>(s.y) * static_cast<std::size_t>(w);
       std::int8_t* const h = sc->h.data() + k * kSpan;
       // Word j of the window is x - b + kLocal - j.
       const std::int64_t top = static_cast<std::int64_t>(s.x) - b + kLocal;
       if (top - (kSpan - 1) >= 0 && top < w) {  // the whole window inside the row: no tests
-        const std::uint8_t* r = row + static_cast<std::size_t>(top) * wb;
-        for (int j = 0; j < kSpan; ++j)
-          h[j] = static_cast<std::int8_t>(__builtin_popcount(s.census ^ rc.Load(r - static_cast<std::size_t>(j) * wb)));
+        const std::uint32_t* r = row + top;
+        for (int j = 0; j < kSpan; ++j) h[j] = static_cast<std::int8_t>(__builtin_popcount(s.census ^ r[-j]));
         continue;
       }
       for (int j = 0; j < kSpan; ++j) {
         const std::int64_t xr = top - j;
-        h[j] = static_cast<std::int8_t>(
-            xr < 0 || xr >= w ? -1 : __builtin_popcount(s.census ^ rc.Load(row + static_cast<std::size_t>(xr) * wb)));
+        h[j] = static_cast<std::int8_t>(xr < 0 || xr >= w ? -1 : __builtin_popcount(s.census ^ row[xr]));
       }
     }
   };

@@ -30,7 +30,8 @@ void ExpectDefinition(const CensusImage32& census, const Image<T>& img, const Ce
   const int w = img.width(), h = img.height();
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      ASSERT_EQ(census.Word(x, y), CensusPixelReference(grey, x, y, pat))
+      ASSERT_EQ(census.data()[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)],
+                CensusPixelReference(grey, x, y, pat))
           << pat.name << " at " << x << "," << y;
 }
 
@@ -70,35 +71,7 @@ TEST(CensusImage32, BandsTakenByManyThreadsGiveTheSameWords) {
     many.Finish();  // waits for the bands the helpers are still computing
     ASSERT_TRUE(many.complete());
     for (std::thread& th : helpers) th.join();
-    for (std::size_t i = 0; i < img.size() / 3; ++i) ASSERT_EQ(many.Word(i), one.Word(i)) << i;
-  }
-}
-
-// Words in as few bytes as the pattern needs: dense5x5's 24 comparisons and
-// sparse9x7's 20 in 3 bytes, 32 in 4, 16 in 2, 8 in 1; the packed stores of
-// one band do not reach into the next band's rows (one row per band, bands
-// taken by 3 threads).
-TEST(CensusImage32, PackedWordsAreTheDefinition) {
-  const auto img = RandomImage<std::uint8_t>(41, 23, 3, 7, 255);
-  CensusPattern p32 = DenseCensus(7, 7);
-  p32.pairs.resize(32);
-  p32.name = "dense7x7 first 32";
-  CensusPattern p16 = p32, p8 = p32;
-  p16.pairs.resize(16);
-  p8.pairs.resize(8);
-  for (const auto& [pat, bytes] : {std::pair{NamedCensus("dense5x5"), 3}, {NamedCensus("sparse9x7"), 3}, {p32, 4},
-                                   {p16, 2}, {p8, 1}}) {
-    CensusImage32 c(img.view(), pat, 23);
-    EXPECT_EQ(c.word_bytes(), bytes) << pat.name;
-    std::vector<std::thread> helpers;
-    for (int t = 0; t < 3; ++t)
-      helpers.emplace_back([&] {
-        while (c.ComputeNext()) {
-        }
-      });
-    c.Finish();
-    for (std::thread& th : helpers) th.join();
-    ExpectDefinition(c, img, pat);
+    for (std::size_t i = 0; i < img.size() / 3; ++i) ASSERT_EQ(many.data()[i], one.data()[i]) << i;
   }
 }
 

@@ -6,7 +6,6 @@
 
 #include <atomic>
 #include <cstdint>
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -98,24 +97,19 @@ class CensusSampler {
   bool dense_ = false;
 };
 
-// The census of a whole view (patterns of at most 32 comparisons), computed
-// in bands of rows that threads take one at a time. A thread with nothing
-// else to do computes bands ahead of the stage that reads the image (the
-// matcher's right view while the left view is still being grouped; the
-// plane selector computes the rest). The words are CensusRow32's, whichever
-// thread computed which band, stored in as few bytes as the pattern needs
-// (word_bytes(): 3 for dense5x5's 24 comparisons, a quarter less memory at
-// the plane selection's peak than 32-bit words). The view's pixels must
-// outlive the object.
+// The census of a whole view (patterns of at most 32 comparisons, 32-bit
+// words), computed in bands of rows that threads take one at a time. A
+// thread with nothing else to do computes bands ahead of the stage that
+// reads the image (the matcher's right-view thread while the left view is
+// still being grouped; the plane selector computes the rest). The words are
+// CensusRow32's, whichever thread computed which band. The view's pixels
+// must outlive the object.
 class CensusImage32 {
  public:
   // bands is clamped to [1, height]. Throws InvalidArgument for a view that
   // is no input image (CheckInputImage) or a pattern of more than 32
   // comparisons. pool: where the words' block comes from and goes back to
   // (page_allocator.hpp; null: a fresh mapping); it must outlive the object.
-  // The block is as large as 32-bit words would be, so that a float image of
-  // the view's size can take it afterwards (the matcher's disparity); the
-  // pages the packed words do not reach are never touched.
   CensusImage32(const ImageView& view, const CensusPattern& pattern, int bands, BlockPool* pool = nullptr);
   CensusImage32(const CensusImage32&) = delete;
   CensusImage32& operator=(const CensusImage32&) = delete;
@@ -134,29 +128,13 @@ class CensusImage32 {
 
   const ImageView& view() const { return view_; }
   const CensusPattern& pattern() const { return pattern_; }
-  // Pixel i (= y * view().width + x) is word_bytes() little-endian bytes at
-  // bytes() + i * word_bytes(); Word reads it (4 bytes loaded, masked: the
-  // block has room after the last word). Read only once complete().
-  int word_bytes() const { return word_bytes_; }
-  std::uint32_t word_mask() const { return mask_; }
-  const std::uint8_t* bytes() const { return reinterpret_cast<const std::uint8_t*>(words_.get()); }
-  std::uint32_t Word(std::size_t i) const { return Load(bytes() + i * static_cast<std::size_t>(word_bytes_)); }
-  std::uint32_t Word(int x, int y) const {
-    return Word(static_cast<std::size_t>(y) * static_cast<std::size_t>(view_.width) + static_cast<std::size_t>(x));
-  }
-  // The word at p (a pixel's first byte).
-  std::uint32_t Load(const std::uint8_t* p) const {
-    std::uint32_t v;
-    std::memcpy(&v, p, sizeof v);
-    return v & mask_;
-  }
+  // Row y at data() + y * view().width; read only once complete().
+  const std::uint32_t* data() const { return words_.get(); }
 
  private:
   ImageView view_;
   CensusPattern pattern_;
   int bands_ = 1;
-  int word_bytes_ = 4;
-  std::uint32_t mask_ = ~std::uint32_t{0};
   PageArray<std::uint32_t> words_;  // mapped pages: the plane selector reads them at random
   std::atomic<int> next_{0}, done_{0};
   std::atomic<bool> failed_{false};
