@@ -10,10 +10,12 @@
 #include "segstereo/errors.hpp"
 #include "segstereo/rasterizer.hpp"
 #include "segstereo/segmenter.hpp"
+#include "test_support.hpp"
 
 namespace segstereo {
 namespace {
 
+using testing::ExpectThrowWith;
 using testing::MakeSegment;
 
 TEST(Rasterizer, PaintsPlanesAtPixelCentresAndInfElsewhere) {
@@ -59,6 +61,60 @@ TEST(Rasterizer, ClampsToTheSearchRange) {
   EXPECT_FLOAT_EQ(d.at(0, 0), 0.0f);
   EXPECT_FLOAT_EQ(d.at(3, 0), 2.0f);
   EXPECT_FLOAT_EQ(d.at(9, 0), 10.0f);
+}
+
+// Painting each entry with planes[plane_of[i]] (the matcher's groups) is
+// painting with the planes expanded per entry, at any thread count; a
+// plane_of that does not fit is refused before anything is painted.
+TEST(Rasterizer, PlaneIndexPaintsTheExpandedPlanes) {
+  std::vector<Segment> segs;
+  for (int i = 0; i < 30; ++i) {
+    std::vector<Span> spans;
+    for (int y = i % 5; y < 19; y += 1 + i % 4) spans.push_back({y, (i * 7) % 23, (i * 7) % 23 + 2 + i % 6});
+    segs.push_back(MakeSegment(i, spans, {1, 1, 1}));
+  }
+  std::vector<Plane> groups(6);
+  for (int g = 0; g < 6; ++g) {
+    groups[static_cast<std::size_t>(g)].valid = g != 4;  // one group without a plane
+    groups[static_cast<std::size_t>(g)].a = 0.2 * g - 0.3;
+    groups[static_cast<std::size_t>(g)].b = 0.07 * g;
+    groups[static_cast<std::size_t>(g)].c = 1.5 + g;
+  }
+  std::vector<std::int32_t> plane_of(segs.size());
+  std::vector<Plane> expanded(segs.size());
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    plane_of[i] = static_cast<std::int32_t>((i * 5) % 6);
+    expanded[i] = groups[static_cast<std::size_t>(plane_of[i])];
+  }
+  const SpanTable table = MakeSpanTable(segs);
+  RasterOptions o;
+  o.max_disparity = 5.0;  // some values clamped
+  const DisparityImage ref = PaintDisparity(table, expanded, 31, 19, o, 1);
+  int painted = 0;
+  for (std::size_t k = 0; k < ref.size(); ++k) painted += std::isfinite(ref.data()[k]) ? 1 : 0;
+  EXPECT_GT(painted, 100);
+  for (int threads : {1, 2, 5}) {
+    DisparityImage d;
+    PaintDisparity(table, plane_of, groups, 31, 19, o, threads, &d);
+    ASSERT_EQ(d.width(), 31);
+    ASSERT_EQ(d.height(), 19);
+    for (std::size_t k = 0; k < d.size(); ++k) {
+      const float a = ref.data()[k], b = d.data()[k];
+      ASSERT_TRUE(a == b || (std::isinf(a) && std::isinf(b))) << threads << " at " << k;
+    }
+  }
+  DisparityImage untouched(3, 2, 1, 7.0f);
+  std::vector<std::int32_t> bad = plane_of;
+  bad[7] = 6;
+  ExpectThrowWith<InvalidArgument>([&] { PaintDisparity(table, bad, groups, 31, 19, o, 1, &untouched); },
+                                   {"plane_of[7] = 6"});
+  bad[7] = -1;
+  EXPECT_THROW(PaintDisparity(table, bad, groups, 31, 19, o, 1, &untouched), InvalidArgument);
+  bad.pop_back();
+  ExpectThrowWith<InvalidArgument>([&] { PaintDisparity(table, bad, groups, 31, 19, o, 1, &untouched); },
+                                   {"plane_of"});
+  EXPECT_EQ(untouched.width(), 3);
+  EXPECT_EQ(untouched.at(2, 1), 7.0f);
 }
 
 // Painting in bands of rows on several threads gives the one-thread image
