@@ -228,7 +228,8 @@ void RunOpenCvSgbm(const ImageView& left, const ImageView& right, const SgbmOpti
                           std::to_string(left.width) + " int16 values");
   const int cv_type = CV_8UC(left.channels);
   // Headers on the caller's memory: no copy (OpenCV only reads the views).
-  const cv::Mat l(left.height, left.width, cv_type, const_cast<std::uint8_t*>(left.data), static_cast<std::size_t>(left.stride));
+  const cv::Mat l(left.height, left.width, cv_type, const_cast<std::uint8_t*>(left.data),
+                  static_cast<std::size_t>(left.stride));
   const cv::Mat r(right.height, right.width, cv_type, const_cast<std::uint8_t*>(right.data),
                   static_cast<std::size_t>(right.stride));
   cv::Mat disp(left.height, left.width, CV_16SC1, out, static_cast<std::size_t>(out_stride));

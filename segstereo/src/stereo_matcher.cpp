@@ -538,9 +538,9 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   if (scanline && o.smoothing.passes > 0) SmoothPlanes(lg.groups, graph, support, o.smoothing, o.plane, &fill.planes);
   const auto t5 = Clock::now();
 
-  // 5. Dense disparity (each segment painted with its group's plane).
-  // Each segment with its group's plane; the planes per segment (the
-  // result's) are made at the end, once the working data is freed.
+  // 5. Dense disparity: each segment painted with its group's plane (the
+  //    result's planes per segment are made at the end, once the working
+  //    data is freed).
   const std::size_t nl = left_spans.size();  // left segments
   RasterOptions ro;
   ro.min_disparity = o.min_disparity;
@@ -566,10 +566,7 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   }
   // Nothing below reads the spans, the graph or the edge points: their heap
   // blocks serve the result's per-segment arrays instead (peak memory).
-  SpanTable().spans.swap(left_spans.spans);
-  SpanTable().offset.swap(left_spans.offset);
-  SpanTable().y0.swap(left_spans.y0);
-  SpanTable().y1.swap(left_spans.y1);
+  left_spans = SpanTable();
   { SegmentGraph freed = std::move(graph); }
   { SegmentPlanes freed = std::move(support); }
   const auto t6 = Clock::now();
