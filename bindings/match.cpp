@@ -207,6 +207,7 @@ void BindMatch(py::module_& m) {
       .field("threads", &MatcherOptions::threads)
       .field("keep_labels", &MatcherOptions::keep_labels)
       .field("keep_confidence", &MatcherOptions::keep_confidence)
+      .field("trim_heap", &MatcherOptions::trim_heap)
       .def("check", &MatcherOptions::Check);
   m.def(
       "preset_options", [](const std::string& name) { return PresetMatcherOptions(ParseMatcherPreset(name)); },

@@ -16,6 +16,10 @@
 #include "mapped_array.hpp"
 #include "parallel.hpp"
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 namespace segstereo {
 
 SegmenterOptions MatcherSegmenterOptions() {
@@ -520,6 +524,11 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   result.stats.graph_edges = graph.edge_count();
   FillResult fill = FillPlanes(graph, lg.groups, up.planes, up.reliable, go);
   const auto t4 = Clock::now();
+#if defined(__GLIBC__)
+  // The heap's free pages back to the system before the selection's peak
+  // (MatcherOptions::trim_heap).
+  if (o.trim_heap && !ws_ && o.selection.passes > 0) malloc_trim(0);
+#endif
   if (o.selection.passes > 0) {
     PlaneSelectorOptions pso = o.selection;
     pso.min_disparity = o.min_disparity;

@@ -153,6 +153,35 @@ TEST(StereoMatcher, ThreadCountGivesBitIdenticalOutput) {
   }
 }
 
+// trim_heap only returns free pages to the system: the same disparities and
+// planes with it on (the default) and off, at one and two threads.
+TEST(StereoMatcher, TrimmingTheHeapChangesNoOutput) {
+  SynthScene s = Scene(400, 300, 15, 0.2, 0.5, 6);
+  MatcherOptions o = Options(s);
+  EXPECT_TRUE(o.trim_heap);
+  for (int threads : {1, 2}) {
+    o.threads = threads;
+    o.trim_heap = true;
+    const MatchResult a = StereoMatcher(o).Compute(s.left.view(), s.right.view());
+    o.trim_heap = false;
+    const MatchResult b = StereoMatcher(o).Compute(s.left.view(), s.right.view());
+    ASSERT_EQ(a.disparity.size(), b.disparity.size());
+    std::size_t finite = 0;
+    for (std::size_t i = 0; i < a.disparity.size(); ++i) {
+      const float x = a.disparity.data()[i], y = b.disparity.data()[i];
+      ASSERT_TRUE((std::isinf(x) && std::isinf(y)) || x == y) << threads << " " << i;
+      finite += std::isfinite(x) ? 1 : 0;
+    }
+    EXPECT_GT(finite, a.disparity.size() / 2);
+    ASSERT_EQ(a.planes.size(), b.planes.size());
+    for (std::size_t i = 0; i < a.planes.size(); ++i)
+      ASSERT_TRUE(a.planes[i].valid == b.planes[i].valid && (!a.planes[i].valid || (a.planes[i].a == b.planes[i].a &&
+                                                                                      a.planes[i].b == b.planes[i].b &&
+                                                                                      a.planes[i].c == b.planes[i].c)))
+          << i;
+  }
+}
+
 TEST(StereoMatcher, ResultHoldsLabelsTimingsAndStats) {
   SynthScene s = Scene(320, 240, 16, 0.1, 0.5);
   MatcherOptions o = Options(s);

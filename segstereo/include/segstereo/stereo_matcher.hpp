@@ -118,6 +118,17 @@ struct MatcherOptions {
   // Paint the per-pixel confidence (4 bytes per pixel). Validity needs no
   // extra image: a pixel is valid iff its disparity is finite.
   bool keep_confidence = false;
+  // Before the plane selection (the call's peak: the right census and the
+  // samples are allocated then), return the free pages of malloc's heap to
+  // the system (glibc malloc_trim; elsewhere nothing). The blocks the
+  // earlier stages freed (5-8 MB at 6 MP) would otherwise stay resident
+  // through it: the one-thread peak at 6 MP falls from 42 to 37 MB
+  // (docs/MATCHER.md, "Eighth session"). The price is page faults when the
+  // heap grows again: a loop of one-thread 6 MP calls without kept buffers
+  // takes about 3 % longer per call. Process-wide: other threads' free pages
+  // go too. Not done by a matcher that keeps its buffers (video: keep_buffers
+  // below). Output does not depend on it.
+  bool trim_heap = true;
 
   void Check() const;
 };
