@@ -98,12 +98,11 @@ class CensusSampler {
 };
 
 // The census of a whole view (patterns of at most 32 comparisons, 32-bit
-// words), computed in bands of rows that threads take one at a time. A
-// thread with nothing else to do computes bands ahead of the stage that
-// reads the image (the matcher's right-view thread while the left view is
-// still being grouped; the plane selector computes the rest). The words are
-// CensusRow32's, whichever thread computed which band. The view's pixels
-// must outlive the object.
+// words), computed in bands of rows that threads take one at a time (the
+// plane selector's team; any thread with nothing else to do may take bands
+// ahead of the stage that reads the image). The words are CensusRow32's,
+// whichever thread computed which band. The view's pixels must outlive the
+// object.
 class CensusImage32 {
  public:
   // bands is clamped to [1, height]. Throws InvalidArgument for a view that

@@ -149,8 +149,7 @@ const char* MatcherPresetName(MatcherPreset preset);
 
 struct MatchTimings {  // milliseconds, wall clock
   double segmentation = 0;  // both views (in parallel when threads >= 2)
-  double grouping = 0;      // small segments into groups, runs of the sampled rows; with two
-                            // threads also the bands of the right census computed ahead
+  double grouping = 0;      // small segments into groups, runs of the sampled rows
   double matching = 0;      // correspondence and plane fits (segment space)
   double graph = 0;         // adjacency graph and fill
   double selection = 0;     // plane selection on the graph
