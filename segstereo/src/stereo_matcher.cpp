@@ -403,7 +403,7 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
       [&] {
         const auto b0 = Clock::now();
         if (stream_right) {
-          const auto b1 = [&] {  // the summaries are freed before the census below
+          const auto b1 = [&] {  // the summaries are freed at the end of this
             // Mapped pages grown in place, as the left view's descriptors.
             detail::MappedArray<SegmentSummary> summaries(pool, reserve(&Workspace::right_summaries));
             std::vector<std::pair<std::int32_t, std::int32_t>> adjacency;
