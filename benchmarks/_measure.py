@@ -52,53 +52,36 @@ def build_scene(spec: dict) -> segstereo.Scene:
 OPENCV_SGBM = "sgbm-opencv"
 
 
-def measure_opencv_sgbm(spec: dict, scene: segstereo.Scene) -> int:
-    from segstereo.baselines import sgbm_opencv
-    gc.collect()
-    out = dict(width=int(scene.left.shape[1]), height=int(scene.left.shape[0]), ndisp=int(scene.ndisp),
-               megapixels=scene.megapixels, input_mb=(scene.left.nbytes + scene.right.nbytes) / 2**20,
-               seconds=[], cpu_seconds=[], peak_mb=[], timings=[], metrics=None)
-    for i in range(int(spec.get("repeats", 1))):
-        m = profiling.measure(sgbm_opencv, scene.left, scene.right, int(scene.ndisp))
-        if i == 0:
-            out["rss_before_mb"] = m.rss_before_mb
-            out["peak_method"] = m.peak_method
-        out["seconds"].append(m.seconds)
-        out["cpu_seconds"].append(m.cpu_seconds)
-        out["peak_mb"].append(m.peak_increase_mb)
-        out["timings"].append(None)
-        m = None
-        gc.collect()
-    print(json.dumps(out))
-    return 0
-
-
 def main(argv) -> int:
     spec = json.loads(argv[1])
     scene = build_scene(spec)
     if spec.get("ndisp"):
         scene.ndisp = int(spec["ndisp"])
     options = dict(spec.get("options") or {})
-    if spec["method"] == OPENCV_SGBM:
-        return measure_opencv_sgbm(spec, scene)
-    if "threads" in methods.method_info(spec["method"]).options:
-        options.setdefault("threads", 1)  # single-threaded, like segstereo eval
+    opencv = spec["method"] == OPENCV_SGBM
+    if opencv:
+        from segstereo.baselines import sgbm_opencv
+        call = lambda: sgbm_opencv(scene.left, scene.right, int(scene.ndisp))  # noqa: E731
+    else:
+        if "threads" in methods.method_info(spec["method"]).options:
+            options.setdefault("threads", 1)  # single-threaded, like segstereo eval
+        call = lambda: methods.run_method(spec["method"], scene, options)  # noqa: E731
     gc.collect()
     out = dict(width=int(scene.left.shape[1]), height=int(scene.left.shape[0]), ndisp=int(scene.ndisp),
                megapixels=scene.megapixels, input_mb=(scene.left.nbytes + scene.right.nbytes) / 2**20,
                seconds=[], cpu_seconds=[], peak_mb=[], timings=[], metrics=None)
     for i in range(int(spec.get("repeats", 1))):
-        m = profiling.measure(methods.run_method, spec["method"], scene, options)
+        m = profiling.measure(call)
         if i == 0:
             out["rss_before_mb"] = m.rss_before_mb
             out["peak_method"] = m.peak_method
-            if scene.has_ground_truth:
+            if scene.has_ground_truth and not opencv:  # int16 output: nothing to score
                 r = scene.score(m.value.disparity).as_dict()
                 out["metrics"] = {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in r.items()}
         out["seconds"].append(m.seconds)
         out["cpu_seconds"].append(m.cpu_seconds)
         out["peak_mb"].append(m.peak_increase_mb)
-        out["timings"].append(m.value.timings)
+        out["timings"].append(None if opencv else m.value.timings)
         m = None
         gc.collect()
     print(json.dumps(out))

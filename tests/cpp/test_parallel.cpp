@@ -108,17 +108,7 @@ int ParallelForUnderALimit() {
 }
 
 int TeamUnderALimit() {
-  testing::LimitAddressSpaceForThreads(2);
-  try {
-    detail::Team team(64);
-  } catch (const std::system_error& e) {
-    int index = 0, count = 0;
-    if (std::sscanf(e.what(), "could not start thread %d of %d", &index, &count) != 2 || count != 64) return 2;
-    return index > 2 ? 0 : 4;  // thread 1 is the caller's
-  } catch (...) {
-    return 3;
-  }
-  return 1;
+  return testing::ThreadStartFailure([] { detail::Team team(64); }, 64);
 }
 
 TEST(ThreadStart, AParallelForThatCannotStartItsThreadsThrows) {

@@ -7,9 +7,12 @@
 #include "segstereo/census.hpp"
 #include "segstereo/errors.hpp"
 #include "segstereo/refiner.hpp"
+#include "test_support.hpp"
 
 namespace segstereo {
 namespace {
+
+using testing::ExpectThrowWith;
 
 Image<std::uint8_t> RandomImage(int w, int h, int c, unsigned seed) {
   std::mt19937 rng(seed);
@@ -265,23 +268,12 @@ TEST(Refiner, BadInputs) {
   for (int bad : {RefinerOptions::kMaxRadius + 1, 100000000}) {
     o = RefinerOptions{};
     o.radius = bad;
-    try {
-      o.Check();
-      ADD_FAILURE() << "radius " << bad << " accepted";
-    } catch (const InvalidArgument& e) {
-      EXPECT_NE(std::string(e.what()).find("RefinerOptions.radius"), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(std::to_string(bad)), std::string::npos) << e.what();
-    }
+    ExpectThrowWith<InvalidArgument>([&] { o.Check(); }, {"RefinerOptions.radius", std::to_string(bad)});
   }
   for (int bad : {RefinerOptions::kMaxWindow + 2, 2000001}) {
     o = RefinerOptions{};
     o.window = bad;
-    try {
-      o.Check();
-      ADD_FAILURE() << "window " << bad << " accepted";
-    } catch (const InvalidArgument& e) {
-      EXPECT_NE(std::string(e.what()).find("RefinerOptions.window"), std::string::npos) << e.what();
-    }
+    ExpectThrowWith<InvalidArgument>([&] { o.Check(); }, {"RefinerOptions.window"});
   }
   o = RefinerOptions{};
   o.pattern = "dense11x11";

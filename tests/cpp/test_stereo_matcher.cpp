@@ -326,17 +326,7 @@ int ComputeUnderALimit() {
   StereoMatcher(o).Compute(s.left.view(), s.right.view());  // warm-up: the heap's later needs are there
   o.threads = 64;
   const StereoMatcher m(o);
-  testing::LimitAddressSpaceForThreads(2);
-  try {
-    m.Compute(s.left.view(), s.right.view());
-  } catch (const std::system_error& e) {
-    int index = 0, count = 0;
-    if (std::sscanf(e.what(), "could not start thread %d of %d", &index, &count) != 2) return 2;
-    return index > 2 ? 0 : 4;
-  } catch (...) {
-    return 3;
-  }
-  return 1;
+  return testing::ThreadStartFailure([&] { m.Compute(s.left.view(), s.right.view()); });
 }
 
 TEST(StereoMatcher, ThreadsThatCannotStartAreAnError) {

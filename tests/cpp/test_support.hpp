@@ -16,6 +16,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <system_error>
 #include <vector>
 
 namespace segstereo::testing {
@@ -86,6 +87,30 @@ inline void LimitAddressSpaceForThreads(int stacks) {
   getrlimit(RLIMIT_AS, &lim);
   lim.rlim_cur = vm + static_cast<rlim_t>(stacks) * (stack + (64u << 10)) + (4u << 20);
   setrlimit(RLIMIT_AS, &lim);
+}
+
+// For a child process (EXPECT_EXIT): limits the address space to about two
+// thread stacks (LimitAddressSpaceForThreads), runs `fn` (which asks for
+// many threads) and returns its exit code: 0 = the thread helpers'
+// std::system_error, "could not start thread i of n", for a thread after
+// the second (at least one had started: the case that used to end in
+// std::terminate), 1 = no error, 2 = another message (or n != count when
+// count > 0), 3 = another exception, 4 = not even the first thread started
+// (the limit is too tight to test).
+template <class Fn>
+int ThreadStartFailure(Fn&& fn, int count = 0) {
+  LimitAddressSpaceForThreads(2);
+  try {
+    fn();
+  } catch (const std::system_error& e) {
+    int index = 0, n = 0;
+    if (std::sscanf(e.what(), "could not start thread %d of %d", &index, &n) != 2 || (count > 0 && n != count))
+      return 2;
+    return index > 2 ? 0 : 4;  // thread 1 is the caller's
+  } catch (...) {
+    return 3;
+  }
+  return 1;
 }
 
 // The largest file this process may write, while it lives: a write past it

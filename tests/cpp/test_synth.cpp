@@ -103,17 +103,7 @@ int RenderUnderALimit() {
   o.threads = 1;
   RenderSynthScene(o);  // warm-up: the heap's later needs are there
   o.threads = 64;       // 128 tasks of 4 rows
-  testing::LimitAddressSpaceForThreads(2);
-  try {
-    RenderSynthScene(o);
-  } catch (const std::system_error& e) {
-    int index = 0, count = 0;
-    if (std::sscanf(e.what(), "could not start thread %d of %d", &index, &count) != 2 || count != 64) return 2;
-    return index > 2 ? 0 : 4;
-  } catch (...) {
-    return 3;
-  }
-  return 1;
+  return testing::ThreadStartFailure([&] { RenderSynthScene(o); }, 64);
 }
 
 TEST(Synth, ThreadsThatCannotStartAreAnError) {
