@@ -18,7 +18,9 @@ calls are timed as an application makes them, without returning the heap to
 the system before each; `--trim-every-call` trims before every call, the
 protocol before 2026-12-16's fourth session), median over the rounds.
 Prints a Markdown
-table (docs/MATCHER.md). With `--reuse`, segstereo runs through one
+table (docs/MATCHER.md); its last three columns set what each call returns
+(OpenCV's int16 disparity; segstereo's float32 disparity, and what else was
+asked for) apart from the peak: the working memory beyond the output. With `--reuse`, segstereo runs through one
 `segstereo.Matcher` per process, which keeps its working buffers between
 calls (video use; the peak is still the first call's, when nothing is kept).
 `--inputs` picks inputs by name (e.g. --inputs "real 2xH"). `--presets accurate
@@ -63,11 +65,22 @@ elif matcher is not None:  # its first call maps the buffers, as match does on e
     call = lambda: matcher.match(left, right)
 else:
     call = lambda: ss.match(left, right, ndisp=ndisp, threads=spec["threads"], preset=preset)
+def returned_mb(value):
+    # What the call hands back and the caller keeps: an array (SGBM), or a
+    # MatchResult's arrays (the disparity; confidence and labels when asked;
+    # .valid is computed from the disparity when read).
+    if hasattr(value, "nbytes"):
+        return value.nbytes / 2**20
+    arrays = (getattr(value, k, None) for k in ("disparity", "confidence", "labels", "right_labels"))
+    return sum(a.nbytes for a in arrays if a is not None) / 2**20
+returned = None
 for k in range(spec["repeats"]):
     if k == 0 or spec.get("trim_every_call"):
         # The peak: malloc_trim first (profiling.measure), so that memory
         # freed before the call does not hide what the call needs.
         m = profiling.measure(call)
+        if returned is None:
+            returned = returned_mb(m.value)
         out.append({"seconds": m.seconds, "peak_mb": m.peak_increase_mb})
     else:
         # Later calls are timed as an application runs them: without
@@ -75,7 +88,8 @@ for k in range(spec["repeats"]):
         t = time.perf_counter()
         call()
         out.append({"seconds": time.perf_counter() - t, "peak_mb": None})
-print(json.dumps({"runs": out, "width": int(left.shape[1]), "height": int(left.shape[0]), "ndisp": int(ndisp)}))
+print(json.dumps({"runs": out, "width": int(left.shape[1]), "height": int(left.shape[0]), "ndisp": int(ndisp),
+                  "returned_mb": returned}))
 """
 
 
@@ -136,14 +150,22 @@ def main(argv=None) -> int:
                                  trim_every_call=args.trim_every_call, preset=preset or "accurate")))
     print("| input | size | ndisp | preset | SGBM 1 thread [s] (OpenCV call / wrapper) | segstereo 1 thread [s] | "
           "segstereo 2 threads [s] | speed-up 1 thread | speed-up 2 threads | "
-          "SGBM peak [MB] (OpenCV call / wrapper) | segstereo peak 1 / 2 threads [MB] | memory ratio (1 / 2 threads) |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+          "SGBM peak [MB] (OpenCV call / wrapper) | segstereo peak 1 / 2 threads [MB] | memory ratio (1 / 2 threads) | "
+          "returned arrays [MB] (OpenCV call / segstereo) | peak beyond them [MB] (OpenCV call / segstereo 1 / 2 threads) | "
+          "ratio beyond them (1 / 2 threads) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for (name, _), preset in [(i, pr) for i in inputs for pr in args.presets]:
         rounds = res[name]
         one, two = ("segstereo", 1, preset), ("segstereo", 2, preset)
         ms = (cv, sg, one, two)
         med = {m: statistics.median(x["seconds"] for r in rounds[m] for x in r["runs"]) for m in ms}
         peak = {m: statistics.median(r["runs"][0]["peak_mb"] for r in rounds[m]) for m in ms}
+        # The same size every round (the input and the options fix it).
+        ret = {m: rounds[m][0]["returned_mb"] for m in ms}
+        # The working memory: the peak less what the call returns (a goal
+        # stated against the peak counts the output, which a quarter of
+        # OpenCV's peak cannot hold as float32 at 6 MP).
+        beyond = {m: statistics.median(r["runs"][0]["peak_mb"] for r in rounds[m]) - ret[m] for m in ms}
 
         def speedup(m):  # against OpenCV's own call, round by round
             ratios = [statistics.median(x["seconds"] for x in a["runs"]) / statistics.median(x["seconds"] for x in b["runs"])
@@ -154,7 +176,9 @@ def main(argv=None) -> int:
         print(f"| {name} | {r0['width']}x{r0['height']} | {r0['ndisp']} | {preset} | {med[cv]:.3f} / {med[sg]:.3f} | "
               f"{med[one]:.3f} | {med[two]:.3f} | {speedup(one)} | {speedup(two)} | "
               f"{peak[cv]:.0f} / {peak[sg]:.0f} | {peak[one]:.0f} / {peak[two]:.0f} | "
-              f"{peak[one] / peak[cv]:.2f} / {peak[two] / peak[cv]:.2f} |",
+              f"{peak[one] / peak[cv]:.2f} / {peak[two] / peak[cv]:.2f} | "
+              f"{ret[cv]:.1f} / {ret[one]:.1f} | {beyond[cv]:.1f} / {beyond[one]:.1f} / {beyond[two]:.1f} | "
+              f"{beyond[one] / beyond[cv]:.2f} / {beyond[two] / beyond[cv]:.2f} |",
               flush=True)
     return 0
 

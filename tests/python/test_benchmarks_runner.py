@@ -94,6 +94,12 @@ def test_speed_benchmark_measures_every_preset_against_one_sgbm(capsys):
         ratio = float(r[11].split(" / ")[0])  # against OpenCV's call (the peaks are rounded to 1 MB)
         assert peak_cv >= 1 and (peak_one - 0.5) / (peak_cv + 0.5) - 0.005 <= ratio <= (peak_one + 0.5) / (peak_cv - 0.5) + 0.005
         assert float(r[5]) > 0 and float(r[6]) > 0 and r[7].endswith(")")
+        # What each call returns: OpenCV's int16 and segstereo's float32
+        # disparity of the 720x480 input; the peak beyond it is the peak less that.
+        ret_cv, ret_ss = (float(v) for v in r[12].split(" / "))
+        assert ret_cv == round(720 * 480 * 2 / 2**20, 1) and ret_ss == round(720 * 480 * 4 / 2**20, 1)
+        beyond_cv, beyond_one, beyond_two = (float(v) for v in r[13].split(" / "))
+        assert abs(beyond_cv - (peak_cv - ret_cv)) <= 0.6 and abs(beyond_one - (peak_one - ret_ss)) <= 0.6
     try:
         mod.main(args + ["--presets", "quick"])
         raise AssertionError("an unknown preset was accepted")
