@@ -208,6 +208,7 @@ void BindMatch(py::module_& m) {
       .field("keep_labels", &MatcherOptions::keep_labels)
       .field("keep_confidence", &MatcherOptions::keep_confidence)
       .field("trim_heap", &MatcherOptions::trim_heap)
+      .field("census_ahead", &MatcherOptions::census_ahead)
       .def("check", &MatcherOptions::Check);
   m.def(
       "preset_options", [](const std::string& name) { return PresetMatcherOptions(ParseMatcherPreset(name)); },

@@ -344,6 +344,23 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   double seg_ms[2] = {0, 0};  // per view
   // Set once the streamed left view's sampled runs are collected.
   std::promise<void> left_rows_ready;
+  // The right view's census for the plane selection. With census_ahead and
+  // two threads the side that ends first (which one varies from call to
+  // call) computes bands of it until the other is done; the selection
+  // computes the rest.
+  std::unique_ptr<CensusImage32> right_census;
+  std::atomic<bool> left_done{false}, right_done{false};
+  struct SetOnExit {  // also when a side fails: the other must not wait for it
+    std::atomic<bool>* flag;
+    ~SetOnExit() { flag->store(true, std::memory_order_release); }
+  };
+  auto census_ahead = [&](const std::atomic<bool>& other_done) {
+    if (right_census)
+      while (!other_done.load(std::memory_order_acquire) && right_census->ComputeNext()) {
+      }
+  };
+  if (o.census_ahead && stream_right && o.threads >= 2 && o.selection.passes > 0)
+    right_census = std::make_unique<CensusImage32>(right, NamedCensus(o.selection.pattern), 16, handoff.get());
   // A view segmented as a stream: its runs on the sampled rows and its
   // adjacency are collected as each segment closes, and per_segment keeps
   // what else the caller needs of it; no Segment is kept.
@@ -362,6 +379,7 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
   detail::RunPair(
       o.threads >= 2,
       [&] {
+        const SetOnExit done{&left_done};
         const auto a0 = Clock::now();
         if (stream_left) {
           // As each segment closes: its spans into the table, its runs on the
@@ -386,7 +404,8 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
             remember(&Workspace::left_descriptors, descriptors.size());
             lg = GroupSmallSegments(descriptors.data(), descriptors.size(), std::move(adjacency), group_area,
                                     /*describe=*/true, pool);
-          }  // the descriptors are freed here
+          }  // the descriptors are freed here, before any census below
+          census_ahead(right_done);
           return;
         }
         seg_left = SegmentImage(left, so_left);
@@ -401,6 +420,7 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
         seg_ms[0] = Ms(a0, a1);
       },
       [&] {
+        const SetOnExit done{&right_done};
         const auto b0 = Clock::now();
         if (stream_right) {
           const auto b1 = [&] {  // the summaries are freed at the end of this
@@ -423,6 +443,7 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
           // side groups its segments (the left side has more to do).
           left_rows_ready.get_future().get();
           FinishSampledRows(left, iscale, false, &lrows);
+          census_ahead(left_done);
           return;
         }
         seg_right = SegmentImage(right, so_right);
@@ -514,14 +535,12 @@ void StereoMatcher::Run(const ImageView& left, const ImageView& right, MatchResu
     pso.min_disparity = o.min_disparity;
     pso.max_disparity = std::isfinite(o.max_disparity) ? o.max_disparity : 1e30;
     PlaneSelectorStats pss;
-    // The right view's census, computed here by the selection's threads in
-    // bands (here rather than in SelectPlanes: its block comes from the
-    // pool). Not ahead, by the side that ends segmenting first while the
-    // other groups: that overlap put the census beside the grouping's
-    // arrays and raised the two-thread peak at 6 MP from 43 to 58 MB for
-    // no gain in the median time (docs/MATCHER.md, "Eighth session").
-    auto right_census = std::make_unique<CensusImage32>(right, NamedCensus(o.selection.pattern), 8 * o.threads,
-                                                        handoff.get());
+    // The right view's census, computed by the selection's threads in bands
+    // (here rather than in SelectPlanes: its block comes from the pool),
+    // unless census_ahead began it while the views were grouped (above).
+    if (!right_census)
+      right_census = std::make_unique<CensusImage32>(right, NamedCensus(o.selection.pattern), 8 * o.threads,
+                                                     handoff.get());
     // The scanline path's own fits (support.planes), reliable or not; the
     // descriptor path keeps only the matched segments' planes (up.planes).
     SelectPlanes(left, right, left_spans, lg, graph, up.reliable, pso, &fill.planes, &pss, o.threads,

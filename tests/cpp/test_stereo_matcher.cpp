@@ -182,6 +182,40 @@ TEST(StereoMatcher, TrimmingTheHeapChangesNoOutput) {
   }
 }
 
+// census_ahead only moves where the right census is computed (bands taken
+// by whichever side ends first): the same disparities and planes with it
+// off (the default) and on, at 1-3 threads, with and without kept buffers
+// (whose census block comes from the kept pool), over two calls.
+TEST(StereoMatcher, CensusAheadChangesNoOutput) {
+  SynthScene s = Scene(400, 300, 15, 0.2, 0.5, 6);
+  MatcherOptions o = Options(s);
+  EXPECT_FALSE(o.census_ahead);
+  const MatchResult ref = StereoMatcher(o).Compute(s.left.view(), s.right.view());
+  std::size_t finite = 0;
+  for (std::size_t i = 0; i < ref.disparity.size(); ++i) finite += std::isfinite(ref.disparity.data()[i]) ? 1 : 0;
+  EXPECT_GT(finite, ref.disparity.size() / 2);
+  o.census_ahead = true;
+  for (int threads : {1, 2, 3})
+    for (bool keep : {false, true}) {
+      o.threads = threads;
+      const StereoMatcher m(o, keep);
+      for (int call = 0; call < 2; ++call) {
+        const MatchResult r = m.Compute(s.left.view(), s.right.view());
+        ASSERT_EQ(r.disparity.size(), ref.disparity.size());
+        for (std::size_t i = 0; i < r.disparity.size(); ++i) {
+          const float x = ref.disparity.data()[i], y = r.disparity.data()[i];
+          ASSERT_TRUE((std::isinf(x) && std::isinf(y)) || x == y) << threads << " " << keep << " " << i;
+        }
+        ASSERT_EQ(r.planes.size(), ref.planes.size());
+        for (std::size_t i = 0; i < r.planes.size(); ++i)
+          ASSERT_TRUE(r.planes[i].valid == ref.planes[i].valid &&
+                      (!r.planes[i].valid || (r.planes[i].a == ref.planes[i].a && r.planes[i].b == ref.planes[i].b &&
+                                              r.planes[i].c == ref.planes[i].c)))
+              << threads << " " << keep << " " << i;
+      }
+    }
+}
+
 TEST(StereoMatcher, ResultHoldsLabelsTimingsAndStats) {
   SynthScene s = Scene(320, 240, 16, 0.1, 0.5);
   MatcherOptions o = Options(s);

@@ -304,3 +304,16 @@ def test_real_pair_beats_a_fronto_guess():
     m_flat = segstereo.evaluate_scene(scene, flat)
     assert m.bad2_0 < 0.5 * m_flat.bad2_0
     assert m.bad2_0 < 15
+
+
+def test_census_ahead_is_a_bool_option_that_changes_no_output(pair):
+    # Where the right census is computed (MatcherOptions::census_ahead):
+    # the same disparity with two threads, through match and a Matcher.
+    ref = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, threads=2).disparity
+    ahead = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, threads=2, census_ahead=True).disparity
+    assert np.isfinite(ref).mean() > 0.9
+    assert np.array_equal(ref, ahead)  # +inf equals +inf; no NaN in a disparity
+    m = segstereo.Matcher(ndisp=pair.ndisp, threads=2, census_ahead=True)
+    assert all(np.array_equal(ref, m.match(pair.left, pair.right).disparity) for _ in range(2))
+    with pytest.raises(TypeError, match="census_ahead"):
+        segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, census_ahead=1)

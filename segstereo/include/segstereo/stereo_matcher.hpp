@@ -129,6 +129,15 @@ struct MatcherOptions {
   // go too. Not done by a matcher that keeps its buffers (video: keep_buffers
   // below). Output does not depend on it.
   bool trim_heap = true;
+  // With two or more threads, the side that ends segmenting and grouping its
+  // view first computes bands of the right view's census (the plane
+  // selection's) while the other side is still at work; the selection
+  // computes the rest. Time for memory: at 6 MP with two threads the call
+  // takes about 3 % less (wall median, calls alternated in one process), but
+  // the census (4 bytes per pixel) is then resident beside the grouping's
+  // arrays, and the two-thread peak rises by about 10 MB (docs/MATCHER.md,
+  // "Ninth session"). No effect with one thread. Output does not depend on it.
+  bool census_ahead = false;
 
   void Check() const;
 };
@@ -149,7 +158,8 @@ const char* MatcherPresetName(MatcherPreset preset);
 
 struct MatchTimings {  // milliseconds, wall clock
   double segmentation = 0;  // both views (in parallel when threads >= 2)
-  double grouping = 0;      // small segments into groups, runs of the sampled rows
+  double grouping = 0;      // small segments into groups, runs of the sampled rows; with
+                            // census_ahead also the bands of the right census computed then
   double matching = 0;      // correspondence and plane fits (segment space)
   double graph = 0;         // adjacency graph and fill
   double selection = 0;     // plane selection on the graph
