@@ -5,6 +5,8 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
+import pytest
+
 from segstereo import synth
 
 _RUN_ALL = Path(__file__).resolve().parents[2] / "benchmarks" / "run_all.py"
@@ -128,3 +130,25 @@ def test_output_hashes_agree_with_themselves_and_name_a_difference(tmp_path, cap
     assert mod.main(["--small", "--synthetic-only", "--compare", str(tampered)]) == 1
     out = capsys.readouterr().out
     assert f"differs: {key}" in out and "only in one file:" in out and "2 difference(s)" in out
+
+
+def test_option_ab_alternates_calls_and_compares_outputs_and_peaks(tmp_path, capsys):
+    spec = importlib.util.spec_from_file_location("option_ab", _RUN_ALL.parent / "option_ab.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    synth.write_middlebury(synth.scene(160, 120, seed=4, num_objects=3), tmp_path / "middlebury2014_H" / "Adirondack")
+    args = ["--data", str(tmp_path), "--scale", "1", "--calls", "2", "--peaks", "1"]
+    assert mod.main(["census_ahead=True"] + args) == 0
+    out = capsys.readouterr().out
+    assert "160x120" in out and "B: census_ahead=True; 2 pairs of calls" in out
+    rows = [ln.split(" | ") for ln in out.splitlines() if ln.startswith(("| A |", "| B |"))]
+    assert len(rows) == 2 and all(float(r[1]) >= float(r[2]) > 0 for r in rows)  # median >= min > 0
+    assert "B faster in" in out and "of 2 pairs" in out and "output identical" in out
+    assert out.count("peak above the inputs") == 2
+    # An option that changes the output is reported as such.
+    assert mod.main(["preset='fast'"] + args[:-2] + ["--peaks", "0"]) == 0
+    assert "output differs" in capsys.readouterr().out
+    for bad in (["census_ahead"], ["census_ahead=yes"]):
+        with pytest.raises(SystemExit) as e:
+            mod.main(bad + args)
+        assert e.value.code == 2
