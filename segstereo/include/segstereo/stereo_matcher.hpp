@@ -133,9 +133,9 @@ struct MatcherOptions {
   // view first computes bands of the right view's census (the plane
   // selection's) while the other side is still at work; the selection
   // computes the rest. Time for memory: at 6 MP with two threads the call
-  // takes about 3 % less (wall median, calls alternated in one process), but
-  // the census (4 bytes per pixel) is then resident beside the grouping's
-  // arrays, and the two-thread peak rises by about 10 MB (docs/MATCHER.md,
+  // takes 3-5 % less (paired calls alternated in one process), but the
+  // census (4 bytes per pixel) is then resident beside the groupings'
+  // arrays, and the two-thread peak rises by up to 13 MB (docs/MATCHER.md,
   // "Ninth session"). No effect with one thread. Output does not depend on it.
   bool census_ahead = false;
 
