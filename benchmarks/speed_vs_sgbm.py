@@ -17,8 +17,13 @@ call of each round's process (the only call measured after malloc_trim; the late
 calls are timed as an application makes them, without returning the heap to
 the system before each; `--trim-every-call` trims before every call, the
 protocol before 2026-12-16's fourth session), median over the rounds.
+`--warmup N` leaves the first call and N more untimed before the
+`--repeats` timed calls: the steady state of a video loop (on the EPYC
+host of docs/MATCHER.md segstereo's first call in a process, two threads
+at 6 MP, took 5-10 % longer than its fourth to sixth, in seven processes);
+the first call's time has a column of its own.
 Prints a Markdown
-table (docs/MATCHER.md); its last three columns set what each call returns
+table (docs/MATCHER.md); three of its columns set what each call returns
 (OpenCV's int16 disparity; segstereo's float32 disparity, and what else was
 asked for) apart from the peak: the working memory beyond the output. With `--reuse`, segstereo runs through one
 `segstereo.Matcher` per process, which keeps its working buffers between
@@ -74,20 +79,26 @@ def returned_mb(value):
     arrays = (getattr(value, k, None) for k in ("disparity", "confidence", "labels", "right_labels"))
     return sum(a.nbytes for a in arrays if a is not None) / 2**20
 returned = None
-for k in range(spec["repeats"]):
+warmup = spec.get("warmup", 0)
+# Without warm-up calls every call is timed; with them, the first call (its
+# peak is the one reported) and the warm-up calls are not, and `repeats`
+# calls follow that are.
+total = spec["repeats"] if warmup == 0 else 1 + warmup + spec["repeats"]
+for k in range(total):
+    timed = warmup == 0 or k > warmup
     if k == 0 or spec.get("trim_every_call"):
         # The peak: malloc_trim first (profiling.measure), so that memory
         # freed before the call does not hide what the call needs.
         m = profiling.measure(call)
         if returned is None:
             returned = returned_mb(m.value)
-        out.append({"seconds": m.seconds, "peak_mb": m.peak_increase_mb})
+        out.append({"seconds": m.seconds, "peak_mb": m.peak_increase_mb, "timed": timed})
     else:
         # Later calls are timed as an application runs them: without
         # returning the heap to the system in between.
         t = time.perf_counter()
         call()
-        out.append({"seconds": time.perf_counter() - t, "peak_mb": None})
+        out.append({"seconds": time.perf_counter() - t, "peak_mb": None, "timed": timed})
 print(json.dumps({"runs": out, "width": int(left.shape[1]), "height": int(left.shape[0]), "ndisp": int(ndisp),
                   "returned_mb": returned}))
 """
@@ -111,7 +122,10 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--data", default=os.environ.get("SEGSTEREO_DATA", os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data")))
     p.add_argument("--scene", default="Adirondack")
-    p.add_argument("--repeats", type=int, default=3, help="calls per process")
+    p.add_argument("--repeats", type=int, default=3, help="timed calls per process")
+    p.add_argument("--warmup", type=int, default=0,
+                   help="untimed calls per process after the first (whose peak is reported) and before "
+                        "the timed ones; 0: every call is timed, the first included")
     p.add_argument("--rounds", type=int, default=3, help="times every (input, method) process is run, in turn")
     p.add_argument("--reuse", action="store_true", help="segstereo through one Matcher per process (buffers kept)")
     p.add_argument("--inputs", nargs="+", help="only these inputs (names as in the table)")
@@ -120,8 +134,8 @@ def main(argv=None) -> int:
     p.add_argument("--trim-every-call", action="store_true",
                    help="malloc_trim before every call, not only the first (the older protocol)")
     args = p.parse_args(argv)
-    if args.repeats < 1 or args.rounds < 1:
-        p.error("--repeats and --rounds must be >= 1")
+    if args.repeats < 1 or args.rounds < 1 or args.warmup < 0:
+        p.error("--repeats and --rounds must be >= 1, --warmup >= 0")
     inputs = [
         ("real Q", {"input": "real", "path": os.path.join(args.data, "middlebury2014_Q", args.scene)}),
         ("real H", {"input": "real", "path": os.path.join(args.data, "middlebury2014_H", args.scene)}),
@@ -146,19 +160,23 @@ def main(argv=None) -> int:
             for m in methods:
                 method, threads, preset = m
                 res[name][m].append(
-                    measure(dict(spec, method=method, threads=threads, repeats=args.repeats, reuse=args.reuse,
+                    measure(dict(spec, method=method, threads=threads, repeats=args.repeats, warmup=args.warmup, reuse=args.reuse,
                                  trim_every_call=args.trim_every_call, preset=preset or "accurate")))
     print("| input | size | ndisp | preset | SGBM 1 thread [s] (OpenCV call / wrapper) | segstereo 1 thread [s] | "
           "segstereo 2 threads [s] | speed-up 1 thread | speed-up 2 threads | "
           "SGBM peak [MB] (OpenCV call / wrapper) | segstereo peak 1 / 2 threads [MB] | memory ratio (1 / 2 threads) | "
           "returned arrays [MB] (OpenCV call / segstereo) | peak beyond them [MB] (OpenCV call / segstereo 1 / 2 threads) | "
-          "ratio beyond them (1 / 2 threads) |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+          "ratio beyond them (1 / 2 threads) | first call [s] (OpenCV call / segstereo 1 / 2 threads) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for (name, _), preset in [(i, pr) for i in inputs for pr in args.presets]:
         rounds = res[name]
         one, two = ("segstereo", 1, preset), ("segstereo", 2, preset)
         ms = (cv, sg, one, two)
-        med = {m: statistics.median(x["seconds"] for r in rounds[m] for x in r["runs"]) for m in ms}
+        def timed(run):  # the timed calls of one process
+            return [x["seconds"] for x in run["runs"] if x["timed"]]
+
+        med = {m: statistics.median(t for r in rounds[m] for t in timed(r)) for m in ms}
+        first = {m: statistics.median(r["runs"][0]["seconds"] for r in rounds[m]) for m in ms}
         peak = {m: statistics.median(r["runs"][0]["peak_mb"] for r in rounds[m]) for m in ms}
         # The same size every round (the input and the options fix it).
         ret = {m: rounds[m][0]["returned_mb"] for m in ms}
@@ -168,8 +186,7 @@ def main(argv=None) -> int:
         beyond = {m: statistics.median(r["runs"][0]["peak_mb"] for r in rounds[m]) - ret[m] for m in ms}
 
         def speedup(m):  # against OpenCV's own call, round by round
-            ratios = [statistics.median(x["seconds"] for x in a["runs"]) / statistics.median(x["seconds"] for x in b["runs"])
-                      for a, b in zip(rounds[cv], rounds[m])]
+            ratios = [statistics.median(timed(a)) / statistics.median(timed(b)) for a, b in zip(rounds[cv], rounds[m])]
             return f"{statistics.median(ratios):.1f}x ({min(ratios):.1f}-{max(ratios):.1f})"
 
         r0 = rounds[sg][0]
@@ -178,7 +195,8 @@ def main(argv=None) -> int:
               f"{peak[cv]:.0f} / {peak[sg]:.0f} | {peak[one]:.0f} / {peak[two]:.0f} | "
               f"{peak[one] / peak[cv]:.2f} / {peak[two] / peak[cv]:.2f} | "
               f"{ret[cv]:.1f} / {ret[one]:.1f} | {beyond[cv]:.1f} / {beyond[one]:.1f} / {beyond[two]:.1f} | "
-              f"{beyond[one] / beyond[cv]:.2f} / {beyond[two] / beyond[cv]:.2f} |",
+              f"{beyond[one] / beyond[cv]:.2f} / {beyond[two] / beyond[cv]:.2f} | "
+              f"{first[cv]:.3f} / {first[one]:.3f} / {first[two]:.3f} |",
               flush=True)
     return 0
 

@@ -102,6 +102,15 @@ def test_speed_benchmark_measures_every_preset_against_one_sgbm(capsys):
         assert ret_cv == round(720 * 480 * 2 / 2**20, 1) and ret_ss == round(720 * 480 * 4 / 2**20, 1)
         beyond_cv, beyond_one, beyond_two = (float(v) for v in r[13].split(" / "))
         assert abs(beyond_cv - (peak_cv - ret_cv)) <= 0.6 and abs(beyond_one - (peak_one - ret_ss)) <= 0.6
+        assert all(float(v) > 0 for v in r[15].rstrip(" |").split(" / "))  # the first calls' times
+    # With warm-up calls: the first call and the warm-up ones are not timed.
+    assert mod.main(["--inputs", "synth 0.35 MP", "--rounds", "1", "--repeats", "1", "--warmup", "1"]) == 0
+    rows = [ln.split(" | ") for ln in capsys.readouterr().out.splitlines() if ln.startswith("| synth 0.35 MP |")]
+    assert len(rows) == 1 and float(rows[0][5]) > 0 and len(rows[0][15].split(" / ")) == 3
+    run = mod.measure({"input": "synth", "width": 64, "height": 48, "method": "segstereo", "threads": 1,
+                       "repeats": 2, "warmup": 1})
+    assert [x["timed"] for x in run["runs"]] == [False, False, True, True]
+    assert run["runs"][0]["peak_mb"] is not None and run["runs"][1]["peak_mb"] is None
     try:
         mod.main(args + ["--presets", "quick"])
         raise AssertionError("an unknown preset was accepted")
