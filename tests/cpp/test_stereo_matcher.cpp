@@ -184,14 +184,12 @@ TEST(StereoMatcher, TrimmingTheHeapChangesNoOutput) {
 
 // census_ahead only moves where the right census is computed (bands taken
 // by whichever side ends first): the same disparities and planes with it
-// off and on (the default), at 1-3 threads, with and without kept buffers
+// off (the default) and on, at 1-3 threads, with and without kept buffers
 // (whose census block comes from the kept pool), over two calls.
 TEST(StereoMatcher, CensusAheadChangesNoOutput) {
   SynthScene s = Scene(400, 300, 15, 0.2, 0.5, 6);
   MatcherOptions o = Options(s);
-  EXPECT_TRUE(o.census_ahead);
-  o.census_ahead = false;
-  o.threads = 2;
+  EXPECT_FALSE(o.census_ahead);
   const MatchResult ref = StereoMatcher(o).Compute(s.left.view(), s.right.view());
   std::size_t finite = 0;
   for (std::size_t i = 0; i < ref.disparity.size(); ++i) finite += std::isfinite(ref.disparity.data()[i]) ? 1 : 0;

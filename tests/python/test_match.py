@@ -309,11 +309,11 @@ def test_real_pair_beats_a_fronto_guess():
 def test_census_ahead_is_a_bool_option_that_changes_no_output(pair):
     # Where the right census is computed (MatcherOptions::census_ahead):
     # the same disparity with two threads, through match and a Matcher.
-    ref = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, threads=2, census_ahead=False).disparity
-    ahead = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, threads=2).disparity  # on by default
+    ref = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, threads=2).disparity
+    ahead = segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, threads=2, census_ahead=True).disparity
     assert np.isfinite(ref).mean() > 0.9
     assert np.array_equal(ref, ahead)  # +inf equals +inf; no NaN in a disparity
-    m = segstereo.Matcher(ndisp=pair.ndisp, threads=2)
+    m = segstereo.Matcher(ndisp=pair.ndisp, threads=2, census_ahead=True)
     assert all(np.array_equal(ref, m.match(pair.left, pair.right).disparity) for _ in range(2))
     with pytest.raises(TypeError, match="census_ahead"):
         segstereo.match(pair.left, pair.right, ndisp=pair.ndisp, census_ahead=1)

@@ -136,9 +136,8 @@ struct MatcherOptions {
   // takes 3-5 % less (paired calls alternated in one process), but the
   // census (4 bytes per pixel) is then resident beside the groupings'
   // arrays, and the two-thread peak rises by up to 13 MB (docs/MATCHER.md,
-  // "Ninth session"): on by default, as the matcher is for speed; off for
-  // the lower peak. No effect with one thread. Output does not depend on it.
-  bool census_ahead = true;
+  // "Ninth session"). No effect with one thread. Output does not depend on it.
+  bool census_ahead = false;
 
   void Check() const;
 };
