@@ -161,3 +161,23 @@ def test_option_ab_alternates_calls_and_compares_outputs_and_peaks(tmp_path, cap
         with pytest.raises(SystemExit) as e:
             mod.main(bad + args)
         assert e.value.code == 2
+
+
+def test_hw_calibrate_fits_cycles_per_unit_of_work(tmp_path, capsys):
+    spec = importlib.util.spec_from_file_location("hw_calibrate", _RUN_ALL.parent / "hw_calibrate.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    for k in range(2):
+        synth.write_middlebury(synth.scene(160, 120, seed=4 + k, num_objects=3), tmp_path / "ds" / f"s{k}")
+    assert mod.main([str(tmp_path / "ds"), "--ghz", "2.0", "--calls", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "2 scenes, 1 one-thread calls each, 2.0 GHz" in out
+    rows = {ln.split(" | ")[0][2:]: ln.split(" | ") for ln in out.splitlines() if ln.startswith("| ") and "---" not in ln}
+    for label in ("plane-selection evaluation", "graph edge", "DP cell (with the plane fits)"):
+        fit = float(rows[label][1])
+        lo, med, hi = (float(v) for v in rows[label][2].rstrip(" |").split(" / "))
+        assert 0 < lo <= med <= hi and lo * 0.999 <= fit <= hi * 1.001  # a weighted mean of the scenes' ratios
+    for bad in (["--ghz", "0"], ["--ghz", "2", "--scale", "0"]):
+        with pytest.raises(SystemExit) as e:
+            mod.main([str(tmp_path / "ds")] + bad)
+        assert e.value.code == 2

@@ -124,7 +124,7 @@ struct HwOptions {
   double cpu_cycles_per_unit = 0;           // per group (0: inside the graph figure)
   double cpu_cycles_per_point = 60;         // per plane-fit point
   double cpu_cycles_per_graph_edge = 1700;  // per adjacency of the unit graph (weights, fill)
-  double cpu_cycles_per_selection = 2200;   // per plane-selection evaluation (calibrated at 64 census samples; units now have 64-512)
+  double cpu_cycles_per_selection = 2200;   // per plane-selection evaluation (re-measured with 64-512 samples per unit, Q to 6 MP: the same; docs/HARDWARE.md)
   // Fixed processor cycles per frame (interrupt, DMA set-up, cache
   // maintenance). >= 0.
   double cpu_cycles_per_frame = 200000;
