@@ -181,3 +181,27 @@ def test_hw_calibrate_fits_cycles_per_unit_of_work(tmp_path, capsys):
         with pytest.raises(SystemExit) as e:
             mod.main([str(tmp_path / "ds")] + bad)
         assert e.value.code == 2
+
+
+def test_speed_paired_reports_a_ratio_per_thread_count(tmp_path, capsys):
+    spec = importlib.util.spec_from_file_location("speed_paired", _RUN_ALL.parent / "speed_paired.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    synth.write_middlebury(synth.scene(160, 120, seed=4, num_objects=3), tmp_path / "middlebury2014_H" / "Adirondack")
+    args = ["--data", str(tmp_path), "--scale", "1", "--rounds", "2", "--calls", "1"]
+    assert mod.main(args + ["--threads", "1", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "160x120" in out and "2 rounds of one OpenCV SGBM call and 1 segstereo calls" in out
+    rows = [ln.split(" | ") for ln in out.splitlines() if ln.startswith(("| 1 |", "| 2 |"))]
+    assert len(rows) == 2
+    for r in rows:
+        sgbm, seg = float(r[1]), float(r[2])
+        med, rng = r[3].rstrip(" |").split("x (")
+        lo, hi = (float(v) for v in rng.rstrip(")").split("-"))
+        assert sgbm > 0 and seg > 0 and lo <= float(med) <= hi
+    with pytest.raises(SystemExit) as e:
+        mod.main(args + ["--threads", "0"])
+    assert e.value.code == 2
+    with pytest.raises(SystemExit) as e:
+        mod.main(["--data", str(tmp_path / "none")])
+    assert e.value.code == 2
