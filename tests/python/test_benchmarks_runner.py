@@ -1,4 +1,4 @@
-"""benchmarks/run_all.py on a tiny synthetic data root: every section is written, unregistered methods are skipped."""
+"""The benchmark scripts on tiny synthetic inputs: run_all.py writes every section and skips unregistered methods; the others print what they promise and refuse bad arguments."""
 
 from __future__ import annotations
 
@@ -12,11 +12,21 @@ from segstereo import synth
 _RUN_ALL = Path(__file__).resolve().parents[2] / "benchmarks" / "run_all.py"
 
 
-def _load_runner():
-    spec = importlib.util.spec_from_file_location("run_all", _RUN_ALL)
+def _script(name):
+    """benchmarks/<name>.py as a module (they are scripts, not a package)."""
+    spec = importlib.util.spec_from_file_location(name, _RUN_ALL.parent / f"{name}.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
+
+
+def _tiny_h_pair(root):
+    """A small synthetic scene where the scripts look for Middlebury 2014 H Adirondack."""
+    synth.write_middlebury(synth.scene(160, 120, seed=4, num_objects=3), root / "middlebury2014_H" / "Adirondack")
+
+
+def _load_runner():
+    return _script("run_all")
 
 
 def test_run_all_writes_every_section(tmp_path, capsys):
@@ -68,9 +78,7 @@ def test_time_budget_skips_and_says_so(tmp_path):
 
 
 def test_matcher_reuse_benchmark_runs_and_checks_equality(tmp_path, capsys):
-    spec = importlib.util.spec_from_file_location("matcher_reuse", _RUN_ALL.parent / "matcher_reuse.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = _script("matcher_reuse")
     synth.write_middlebury(synth.scene(160, 120, seed=4, num_objects=3), tmp_path / "s0")
     assert mod.main(["--scene", str(tmp_path / "s0"), "--no-upscale", "--calls", "2", "--threads", "1", "2"]) == 0
     out = capsys.readouterr().out
@@ -80,9 +88,7 @@ def test_matcher_reuse_benchmark_runs_and_checks_equality(tmp_path, capsys):
 
 
 def test_speed_benchmark_measures_every_preset_against_one_sgbm(capsys):
-    spec = importlib.util.spec_from_file_location("speed_vs_sgbm", _RUN_ALL.parent / "speed_vs_sgbm.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = _script("speed_vs_sgbm")
     args = ["--inputs", "synth 0.35 MP", "--rounds", "1", "--repeats", "1"]
     assert mod.main(args + ["--presets", "accurate", "fast"]) == 0
     rows = [ln.split(" | ") for ln in capsys.readouterr().out.splitlines() if ln.startswith("| synth 0.35 MP |")]
@@ -120,9 +126,7 @@ def test_speed_benchmark_measures_every_preset_against_one_sgbm(capsys):
 
 
 def test_output_hashes_agree_with_themselves_and_name_a_difference(tmp_path, capsys):
-    spec = importlib.util.spec_from_file_location("output_hashes", _RUN_ALL.parent / "output_hashes.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = _script("output_hashes")
     first = tmp_path / "a.json"
     assert mod.main(["--small", "--synthetic-only", "--out", str(first)]) == 0
     import json
@@ -142,10 +146,8 @@ def test_output_hashes_agree_with_themselves_and_name_a_difference(tmp_path, cap
 
 
 def test_option_ab_alternates_calls_and_compares_outputs_and_peaks(tmp_path, capsys):
-    spec = importlib.util.spec_from_file_location("option_ab", _RUN_ALL.parent / "option_ab.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    synth.write_middlebury(synth.scene(160, 120, seed=4, num_objects=3), tmp_path / "middlebury2014_H" / "Adirondack")
+    mod = _script("option_ab")
+    _tiny_h_pair(tmp_path)
     args = ["--data", str(tmp_path), "--scale", "1", "--calls", "2", "--peaks", "1"]
     assert mod.main(["census_ahead=True"] + args) == 0
     out = capsys.readouterr().out
@@ -164,9 +166,7 @@ def test_option_ab_alternates_calls_and_compares_outputs_and_peaks(tmp_path, cap
 
 
 def test_hw_calibrate_fits_cycles_per_unit_of_work(tmp_path, capsys):
-    spec = importlib.util.spec_from_file_location("hw_calibrate", _RUN_ALL.parent / "hw_calibrate.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = _script("hw_calibrate")
     for k in range(2):
         synth.write_middlebury(synth.scene(160, 120, seed=4 + k, num_objects=3), tmp_path / "ds" / f"s{k}")
     assert mod.main([str(tmp_path / "ds"), "--ghz", "2.0", "--calls", "1"]) == 0
@@ -184,10 +184,8 @@ def test_hw_calibrate_fits_cycles_per_unit_of_work(tmp_path, capsys):
 
 
 def test_speed_paired_reports_a_ratio_per_thread_count(tmp_path, capsys):
-    spec = importlib.util.spec_from_file_location("speed_paired", _RUN_ALL.parent / "speed_paired.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    synth.write_middlebury(synth.scene(160, 120, seed=4, num_objects=3), tmp_path / "middlebury2014_H" / "Adirondack")
+    mod = _script("speed_paired")
+    _tiny_h_pair(tmp_path)
     args = ["--data", str(tmp_path), "--scale", "1", "--rounds", "2", "--calls", "1"]
     assert mod.main(args + ["--threads", "1", "2"]) == 0
     out = capsys.readouterr().out
