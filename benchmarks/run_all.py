@@ -199,6 +199,15 @@ def section_scaling(measurer: Measurer, sizes: List[float], meths: List[str], re
     return records, real
 
 
+def ratio_base(meths: List[str]):
+    """The methods compared with SGBM, and the SGBM they are compared with:
+    OpenCV's own call when it was measured (the wrapper's conversions are
+    the evaluation's, not SGBM's), else the wrapper, else none."""
+    others = [m for m in meths if m not in ("sgbm", OPENCV_SGBM)]
+    base = OPENCV_SGBM if OPENCV_SGBM in meths else "sgbm" if "sgbm" in meths else None
+    return others, base
+
+
 def scaling_markdown(records: List[Dict[str, Any]], meths: List[str], real, real_scene: Path,
                      time_budget: float, repeats: int) -> List[str]:
     L = ["## 2. Scaling with resolution", "",
@@ -213,10 +222,7 @@ def scaling_markdown(records: List[Dict[str, Any]], meths: List[str], real, real
          f"only smooths), and its bad2.0 counts in the resized pixels, so on *real* the accuracy at large sizes "
          f"measures robustness to smooth, weakly textured images rather than what a real high-resolution sensor "
          f"would give; *synth* renders every size with full detail.", ""]
-    others = [m for m in meths if m not in ("sgbm", OPENCV_SGBM)]
-    # Ratios against OpenCV's own call when it was measured (the wrapper's
-    # conversions are the evaluation's, not SGBM's).
-    base = OPENCV_SGBM if OPENCV_SGBM in meths else "sgbm" if "sgbm" in meths else None
+    others, base = ratio_base(meths)
     header = ["input", "size", "MP", "ndisp"]
     for m in meths:
         header += [f"{m} [s]"] + ([] if m == OPENCV_SGBM else [f"{m} bad2.0"])
@@ -266,8 +272,7 @@ def memory_markdown(records: List[Dict[str, Any]], meths: List[str]) -> List[str
          "images passed without a copy, no padding, OpenCV's int16 output); *sgbm* is the evaluation's wrapper "
          "(8-bit copies of the images, left padding, float32 output), whose conversions cost about as much "
          "memory as SGBM itself. The ratio is against the former.", ""]
-    others = [m for m in meths if m not in ("sgbm", OPENCV_SGBM)]
-    base = OPENCV_SGBM if OPENCV_SGBM in meths else "sgbm" if "sgbm" in meths else None
+    others, base = ratio_base(meths)
     header = ["input", "size", "MP", "input [MB]"] + [f"{m} peak [MB]" for m in meths]
     header += [f"{m} / {base}" for m in others if base]
     body = []

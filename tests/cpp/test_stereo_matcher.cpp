@@ -41,6 +41,28 @@ MatcherOptions Options(const SynthScene& s, MatcherPreset preset = MatcherPreset
   return o;
 }
 
+// Bit-identical disparities (+inf where either is) and per-segment planes;
+// `what` names the case in a failure. (Call under ASSERT_NO_FATAL_FAILURE.)
+void ExpectSameOutput(const MatchResult& a, const MatchResult& b, const std::string& what) {
+  ASSERT_EQ(a.disparity.size(), b.disparity.size()) << what;
+  for (std::size_t i = 0; i < a.disparity.size(); ++i) {
+    const float x = a.disparity.data()[i], y = b.disparity.data()[i];
+    ASSERT_TRUE((std::isinf(x) && std::isinf(y)) || x == y) << what << " " << i;
+  }
+  ASSERT_EQ(a.planes.size(), b.planes.size()) << what;
+  for (std::size_t i = 0; i < a.planes.size(); ++i)
+    ASSERT_TRUE(a.planes[i].valid == b.planes[i].valid &&
+                (!a.planes[i].valid ||
+                 (a.planes[i].a == b.planes[i].a && a.planes[i].b == b.planes[i].b && a.planes[i].c == b.planes[i].c)))
+        << what << " " << i;
+}
+
+std::size_t FiniteCount(const DisparityImage& d) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < d.size(); ++i) n += std::isfinite(d.data()[i]) ? 1 : 0;
+  return n;
+}
+
 // bad1.0 (non-occluded) over five scenes of textured planes: the median must
 // be under 1 % and no scene may fail badly. (The synthetic textures include
 // periodic stripes and weakly textured patches; a striped object can cost a
@@ -165,20 +187,8 @@ TEST(StereoMatcher, TrimmingTheHeapChangesNoOutput) {
     const MatchResult a = StereoMatcher(o).Compute(s.left.view(), s.right.view());
     o.trim_heap = false;
     const MatchResult b = StereoMatcher(o).Compute(s.left.view(), s.right.view());
-    ASSERT_EQ(a.disparity.size(), b.disparity.size());
-    std::size_t finite = 0;
-    for (std::size_t i = 0; i < a.disparity.size(); ++i) {
-      const float x = a.disparity.data()[i], y = b.disparity.data()[i];
-      ASSERT_TRUE((std::isinf(x) && std::isinf(y)) || x == y) << threads << " " << i;
-      finite += std::isfinite(x) ? 1 : 0;
-    }
-    EXPECT_GT(finite, a.disparity.size() / 2);
-    ASSERT_EQ(a.planes.size(), b.planes.size());
-    for (std::size_t i = 0; i < a.planes.size(); ++i)
-      ASSERT_TRUE(a.planes[i].valid == b.planes[i].valid && (!a.planes[i].valid || (a.planes[i].a == b.planes[i].a &&
-                                                                                      a.planes[i].b == b.planes[i].b &&
-                                                                                      a.planes[i].c == b.planes[i].c)))
-          << i;
+    ASSERT_NO_FATAL_FAILURE(ExpectSameOutput(a, b, std::to_string(threads) + " thread(s)"));
+    EXPECT_GT(FiniteCount(a.disparity), a.disparity.size() / 2);
   }
 }
 
@@ -191,9 +201,7 @@ TEST(StereoMatcher, CensusAheadChangesNoOutput) {
   MatcherOptions o = Options(s);
   EXPECT_FALSE(o.census_ahead);
   const MatchResult ref = StereoMatcher(o).Compute(s.left.view(), s.right.view());
-  std::size_t finite = 0;
-  for (std::size_t i = 0; i < ref.disparity.size(); ++i) finite += std::isfinite(ref.disparity.data()[i]) ? 1 : 0;
-  EXPECT_GT(finite, ref.disparity.size() / 2);
+  EXPECT_GT(FiniteCount(ref.disparity), ref.disparity.size() / 2);
   o.census_ahead = true;
   for (int threads : {1, 2, 3})
     for (bool keep : {false, true}) {
@@ -201,17 +209,8 @@ TEST(StereoMatcher, CensusAheadChangesNoOutput) {
       const StereoMatcher m(o, keep);
       for (int call = 0; call < 2; ++call) {
         const MatchResult r = m.Compute(s.left.view(), s.right.view());
-        ASSERT_EQ(r.disparity.size(), ref.disparity.size());
-        for (std::size_t i = 0; i < r.disparity.size(); ++i) {
-          const float x = ref.disparity.data()[i], y = r.disparity.data()[i];
-          ASSERT_TRUE((std::isinf(x) && std::isinf(y)) || x == y) << threads << " " << keep << " " << i;
-        }
-        ASSERT_EQ(r.planes.size(), ref.planes.size());
-        for (std::size_t i = 0; i < r.planes.size(); ++i)
-          ASSERT_TRUE(r.planes[i].valid == ref.planes[i].valid &&
-                      (!r.planes[i].valid || (r.planes[i].a == ref.planes[i].a && r.planes[i].b == ref.planes[i].b &&
-                                              r.planes[i].c == ref.planes[i].c)))
-              << threads << " " << keep << " " << i;
+        ASSERT_NO_FATAL_FAILURE(ExpectSameOutput(
+            ref, r, std::to_string(threads) + " thread(s), keep_buffers " + std::to_string(keep)));
       }
     }
 }
