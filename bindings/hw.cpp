@@ -386,7 +386,7 @@ void BindHw(py::module_& m) {
   m.def(
       "hw_measure_workload",
       [](const py::object& left, const py::object& right, const HwOptions& options) {
-        ArrayImage l = ToInputImage(left, "left"), r = ToInputImage(right, "right");
+        auto [l, r] = ToInputPair(left, right, "left", "right");
         FrameWorkload w;
         {
           py::gil_scoped_release release;
@@ -399,7 +399,7 @@ void BindHw(py::module_& m) {
   m.def(
       "hw_simulate",
       [](const py::object& left, const py::object& right, const HwOptions& options, const py::object& workload) {
-        ArrayImage l = ToInputImage(left, "left"), r = ToInputImage(right, "right");
+        auto [l, r] = ToInputPair(left, right, "left", "right");
         FrameWorkload w;
         const bool given = !workload.is_none();
         if (given) w = WorkloadFrom(py::cast<py::dict>(workload));

@@ -217,8 +217,7 @@ void BindMatch(py::module_& m) {
   m.def(
       "refine_disparity",
       [](const py::handle& left, const py::handle& right, const py::handle& coarse, const RefinerOptions& options) {
-        ArrayImage l = ToInputImage(left, "left");
-        ArrayImage r = ToInputImage(right, "right");
+        auto [l, r] = ToInputPair(left, right, "left", "right");
         ArrayImage c = ToImageView(coarse, "coarse", true);
         if (c.view.type != PixelType::kF32 || c.view.channels != 1)
           throw TypeMismatch("coarse: expected a float32 (H, W) array");
@@ -242,8 +241,7 @@ void BindMatch(py::module_& m) {
   m.def(
       "_match",
       [](const py::handle& left, const py::handle& right, const MatcherOptions& options) {
-        ArrayImage l = ToInputImage(left, "left");
-        ArrayImage r = ToInputImage(right, "right");
+        auto [l, r] = ToInputPair(left, right, "left", "right");
         MatchResult res;
         {
           py::gil_scoped_release release;
@@ -262,8 +260,7 @@ void BindMatch(py::module_& m) {
       .def(
           "compute",
           [](const StereoMatcher& matcher, const py::handle& left, const py::handle& right) {
-            ArrayImage l = ToInputImage(left, "left");
-            ArrayImage r = ToInputImage(right, "right");
+            auto [l, r] = ToInputPair(left, right, "left", "right");
             MatchResult res;
             {
               py::gil_scoped_release release;

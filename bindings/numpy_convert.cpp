@@ -110,9 +110,34 @@ ArrayImage ToImageView(const py::handle& obj, const char* what, bool allow_float
 }
 
 ArrayImage ToInputImage(const py::handle& obj, const char* what) {
+  // Float arrays (float16/32/64) in [0, 1]: their uint16 copy (FloatToU16),
+  // which every function taking input images accepts. float64 goes through
+  // float32 first (a value that float32 cannot hold becomes inf: refused).
+  if (py::isinstance<py::array>(obj) && py::reinterpret_borrow<py::array>(obj).dtype().kind() == 'f') {
+    py::array f32 = py::reinterpret_steal<py::array>(
+        py::module_::import("numpy").attr("asarray")(obj, py::dtype::of<float>()).release());
+    const ArrayImage f = ToView(f32, what, {PixelType::kF32}, true);
+    py::array u16 = ToNumpy(FloatToU16(f.view, what));
+    return ToView(u16, what, {PixelType::kU16}, true);
+  }
   ArrayImage img = ToImageView(obj, what, false);
   CheckInputImage(img.view, what);
   return img;
+}
+
+std::pair<ArrayImage, ArrayImage> ToInputPair(const py::handle& left, const py::handle& right, const char* what_left,
+                                              const char* what_right) {
+  if (py::isinstance<py::array>(left) && py::isinstance<py::array>(right)) {
+    const py::dtype dl = py::reinterpret_borrow<py::array>(left).dtype();
+    const py::dtype dr = py::reinterpret_borrow<py::array>(right).dtype();
+    if ((dl.kind() == 'f') != (dr.kind() == 'f'))
+      throw InvalidArgument(std::string(what_left) + " and " + what_right +
+                            " must both be float or both be integer images, got " + DtypeName(dl) + " and " +
+                            DtypeName(dr));
+  }
+  ArrayImage l = ToInputImage(left, what_left);
+  ArrayImage r = ToInputImage(right, what_right);
+  return {std::move(l), std::move(r)};
 }
 
 ArrayImage ToFloatImage(const py::handle& obj, const char* what, const std::vector<int>& channels) {

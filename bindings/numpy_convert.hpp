@@ -39,8 +39,14 @@ struct ArrayImage {
 // object, rank or dtype and ValueError (InvalidArgument) for an empty array;
 // messages name `what` and say what is allowed.
 ArrayImage ToImageView(const py::handle& obj, const char* what, bool allow_float = false);
-// Input images: uint8/uint16, 1/3/4 channels, non-empty.
+// Input images: uint8/uint16, 1/3/4 channels, non-empty; or float
+// (float16/32/64) with every sample finite in [0, 1], as its uint16 copy
+// (FloatToU16; ValueError naming the first bad sample).
 ArrayImage ToInputImage(const py::handle& obj, const char* what);
+// Both views of a pair, refusing a float array beside an integer one
+// (ValueError naming both dtypes) before the float one becomes uint16.
+std::pair<ArrayImage, ArrayImage> ToInputPair(const py::handle& left, const py::handle& right, const char* what_left,
+                                              const char* what_right);
 // float32 (H, W) or (H, W, C) with C in `channels` (e.g. {1, 3}).
 ArrayImage ToFloatImage(const py::handle& obj, const char* what, const std::vector<int>& channels);
 // A disparity map: float32 (H, W) (or (H, W, 1)).

@@ -32,8 +32,7 @@ void BindSgbm(py::module_& m) {
   m.def(
       "run_sgbm",
       [](const py::handle& left, const py::handle& right, const SgbmOptions& options) {
-        ArrayImage l = ToInputImage(left, "sgbm: left");
-        ArrayImage r = ToInputImage(right, "sgbm: right");
+        auto [l, r] = ToInputPair(left, right, "sgbm: left", "sgbm: right");
         DisparityImage d;
         {
           py::gil_scoped_release release;
@@ -46,8 +45,7 @@ void BindSgbm(py::module_& m) {
   m.def(
       "run_opencv_sgbm",
       [](const py::handle& left, const py::handle& right, const SgbmOptions& options) {
-        ArrayImage l = ToInputImage(left, "sgbm_opencv: left");
-        ArrayImage r = ToInputImage(right, "sgbm_opencv: right");
+        auto [l, r] = ToInputPair(left, right, "sgbm_opencv: left", "sgbm_opencv: right");
         py::array_t<std::int16_t> out({static_cast<py::ssize_t>(l.view.height), static_cast<py::ssize_t>(l.view.width)});
         std::int16_t* const data = out.mutable_data();
         const std::ptrdiff_t stride = static_cast<std::ptrdiff_t>(out.strides(0));

@@ -2,7 +2,8 @@
 
 Conventions (see README): disparity is float32 with the left image as the
 reference (x_right = x_left - d); invalid is +inf. Images are numpy arrays
-(H, W) or (H, W, C), uint8 or uint16, C in {1, 3, 4}, RGB channel order.
+(H, W) or (H, W, C), uint8 or uint16, C in {1, 3, 4}, RGB channel order;
+float images (values in [0, 1]) are used as their uint16 copy round(v * 65535).
 """
 
 from . import _core  # noqa: F401  (fails loudly if the extension is missing)

@@ -53,7 +53,8 @@ def _options(ndisp: Any, min_disparity: Any, options: dict) -> Any:
 def sgbm(left: np.ndarray, right: np.ndarray, ndisp: int, min_disparity: int = 0, **options: Any) -> np.ndarray:
     """OpenCV StereoSGBM on one thread: float32 (H, W) left-view disparity, +inf invalid.
 
-    ``left``/``right``: uint8 or uint16, (H, W) or (H, W, 3|4), same shape.
+    ``left``/``right``: uint8 or uint16, (H, W) or (H, W, 3|4), same shape
+    (float in [0, 1]: as uint16, round(v * 65535)).
     ``ndisp`` disparities are searched from ``min_disparity`` (rounded up to a
     multiple of 16 for OpenCV). ``options`` (defaults in ``SGBM_OPTIONS``; see
     sgbm.hpp): block_size (5), p1/p2 (0 = 8*cn*bs^2 / 32*cn*bs^2),

@@ -118,7 +118,7 @@ def measure_workload(left: np.ndarray, right: np.ndarray, preset: Optional[str] 
 
 def simulate(left: np.ndarray, right: np.ndarray, preset: Optional[str] = "zu9eg", ppc: Optional[int] = None,
              clock: Optional[float] = None, workload: Any = "model", **overrides: Any) -> Dict[str, Any]:
-    """Cycle-level simulation of the pipeline on a stereo pair (uint8/uint16 arrays, same shape).
+    """Cycle-level simulation of the pipeline on a stereo pair (uint8/uint16 arrays, same shape; float in [0, 1] as uint16).
 
     workload: "model" (the model's own estimate of the correspondence work),
     "matcher" (run the software matcher on the pair for the exact counts; slower)

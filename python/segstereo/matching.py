@@ -191,7 +191,9 @@ def match(left: np.ndarray, right: np.ndarray, ndisp: float | None = None, min_d
     """Dense disparity of a rectified pair by segment matching.
 
     left, right: numpy (H, W) or (H, W, C), uint8 or uint16, C in {1, 3, 4},
-    same shape; non-contiguous views are fine. ndisp: optional pixel bound on
+    same shape; non-contiguous views are fine. Float arrays with every value
+    finite in [0, 1] are matched as their uint16 copy, round(v * 65535); NaN
+    or a value outside [0, 1] is a ValueError naming the sample. ndisp: optional pixel bound on
     the disparity range (e.g. calib.txt's ndisp); the search is otherwise
     bounded in segments (option `edge_candidates`). preset: "accurate" (default)
     or "fast" (grey segmentation: 1.1-1.7x faster at 6 MP, less accurate;

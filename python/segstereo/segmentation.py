@@ -112,7 +112,8 @@ def segment(image: np.ndarray, *, labels: bool = True, **options: Any) -> Segmen
     """Segments an image line by line.
 
     ``image``: numpy uint8/uint16, (H, W) or (H, W, C) with C in {1, 3, 4}
-    (RGB order, alpha dropped); any strides. ``options``: fields of
+    (RGB order, alpha dropped); any strides. A float image (values in [0, 1])
+    is segmented as its uint16 copy round(v * 65535), so means are on that scale. ``options``: fields of
     ``SegmenterOptions`` by name (``colour``, ``smoothing``, ``run_threshold``,
     ``step_threshold``, ``link_threshold``, ``connectivity``, ``edge_samples``,
     ``absorb_transitions``, ``min_segment_area``, ``neighbours``, ``keep_spans``,

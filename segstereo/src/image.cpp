@@ -1,5 +1,6 @@
 #include "segstereo/image.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
@@ -31,14 +32,14 @@ std::string ImageView::Describe() const {
   return s.str();
 }
 
-void CheckInputImage(const ImageView& view, const char* what) {
+namespace {
+
+// CheckInputImage without the sample type: size, data, channels, stride.
+void CheckInputShape(const ImageView& view, const char* what) {
   if (view.width <= 0 || view.height <= 0)
     throw InvalidArgument(std::string(what) + ": image is empty (" + std::to_string(view.width) + "x" +
                           std::to_string(view.height) + "); width and height must be at least 1");
   if (view.data == nullptr) throw InvalidArgument(std::string(what) + ": image has no data");
-  if (view.type != PixelType::kU8 && view.type != PixelType::kU16)
-    throw TypeMismatch(std::string(what) + ": pixel type " + PixelTypeName(view.type) +
-                       " is not supported; allowed: uint8 or uint16");
   if (view.channels != 1 && view.channels != 3 && view.channels != 4)
     throw TypeMismatch(std::string(what) + ": " + std::to_string(view.channels) +
                        " channels is not supported; allowed: 1 (grey), 3 (RGB/BGR) or 4 (alpha dropped)");
@@ -48,6 +49,45 @@ void CheckInputImage(const ImageView& view, const char* what) {
   if (view.height > 1 && abs_stride < row_bytes)
     throw InvalidArgument(std::string(what) + ": row stride " + std::to_string(view.stride) +
                           " bytes is smaller than a row (" + std::to_string(row_bytes) + " bytes)");
+}
+
+}  // namespace
+
+Image<std::uint16_t> FloatToU16(const ImageView& view, const char* what) {
+  if (view.type != PixelType::kF32)
+    throw TypeMismatch(std::string(what) + ": FloatToU16 takes float32 samples, got " + PixelTypeName(view.type));
+  CheckInputShape(view, what);
+  Image<std::uint16_t> out(view.width, view.height, view.channels);
+  const std::size_t n = static_cast<std::size_t>(view.width) * static_cast<std::size_t>(view.channels);
+  for (int y = 0; y < view.height; ++y) {
+    const std::uint8_t* in = view.data + static_cast<std::ptrdiff_t>(y) * view.stride;
+    std::uint16_t* o = out.row(y);
+    for (std::size_t k = 0; k < n; ++k) {
+      float v;
+      std::memcpy(&v, in + k * sizeof(float), sizeof v);  // a C++ caller's rows need not be aligned
+      // One test for NaN, infinities and the range; the message is built only on failure.
+      if (!(v >= 0.0f && v <= 1.0f)) {
+        std::ostringstream s;
+        s << what << ": sample (x=" << k / static_cast<std::size_t>(view.channels) << ", y=" << y
+          << ", channel " << k % static_cast<std::size_t>(view.channels) << ") is " << v
+          << "; float images must hold finite values in [0, 1]";
+        if (v > 1.0f && v <= 255.0f) s << " (8-bit data as float: divide by 255)";
+        throw InvalidArgument(s.str());
+      }
+      o[k] = static_cast<std::uint16_t>(std::lround(static_cast<double>(v) * 65535.0));
+    }
+  }
+  return out;
+}
+
+void CheckInputImage(const ImageView& view, const char* what) {
+  // The checks in CheckInputShape's order, the type after the size and the data.
+  if (view.width > 0 && view.height > 0 && view.data != nullptr && view.type != PixelType::kU8 &&
+      view.type != PixelType::kU16)
+    throw TypeMismatch(std::string(what) + ": pixel type " + PixelTypeName(view.type) +
+                       " is not supported; allowed: uint8 or uint16" +
+                       (view.type == PixelType::kF32 ? " (float32 in [0, 1]: FloatToU16, or StereoMatcher::Compute)" : ""));
+  CheckInputShape(view, what);
 }
 
 void CheckSameShape(const ImageView& a, const ImageView& b, const char* what_a, const char* what_b) {

@@ -259,14 +259,44 @@ void StereoMatcher::ReleaseBuffers() {
   if (ws_) ws_->pool->Clear();
 }
 
+namespace {
+
+// Float views become uint16 copies (FloatToU16: the stages take 8- or 16-bit
+// samples); the pair is checked as one first, so that a float view beside
+// an integer one is a type mismatch, not a conversion.
+struct FloatInputs {
+  Image<std::uint16_t> left, right;
+  FloatInputs(const ImageView& l, const ImageView& r) {
+    CheckSameShape(l, r, "left", "right");
+    left = FloatToU16(l, "left");
+    right = FloatToU16(r, "right");
+  }
+};
+
+bool AnyFloat(const ImageView& l, const ImageView& r) {
+  return l.type == PixelType::kF32 || r.type == PixelType::kF32;
+}
+
+}  // namespace
+
 MatchResult StereoMatcher::Compute(const ImageView& left, const ImageView& right) const {
   MatchResult result;
+  if (AnyFloat(left, right)) {
+    const FloatInputs in(left, right);
+    Run(in.left.view(), in.right.view(), result);
+    return result;
+  }
   Run(left, right, result);
   return result;
 }
 
 void StereoMatcher::Compute(const ImageView& left, const ImageView& right, MatchResult* out) const {
   if (out == nullptr) throw InvalidArgument("StereoMatcher::Compute: result is null");
+  if (AnyFloat(left, right)) {
+    const FloatInputs in(left, right);  // throws before *out is touched
+    Compute(in.left.view(), in.right.view(), out);
+    return;
+  }
   CheckInputImage(left, "left");  // before *out is touched (Run checks again: cheap)
   CheckInputImage(right, "right");
   CheckSameShape(left, right, "left", "right");

@@ -1,9 +1,17 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
+
 #include "segstereo/image.hpp"
+#include "test_support.hpp"
 
 namespace segstereo {
 namespace {
+
+using testing::ExpectThrowWith;
 
 TEST(Image, ConstructsFilledAndIndexes) {
   Image<std::uint16_t> img(5, 3, 2, 7);
@@ -50,6 +58,42 @@ TEST(ImageView, CheckInputImageNamesTheProblem) {
   EXPECT_THROW(CheckInputImage(empty.view(), "left"), InvalidArgument);
   ImageView short_stride(ok.data(), 4, 4, 3, PixelType::kU8, 5);
   EXPECT_THROW(CheckInputImage(short_stride, "left"), InvalidArgument);
+}
+
+TEST(Image, FloatToU16ScalesExactlyAndNamesBadSamples) {
+  Image<float> f(4, 2, 3);
+  for (int u = 0; u < 24; ++u) f.data()[u] = static_cast<float>(u * 11) / 255.0f;  // 8-bit values as float
+  f.at(3, 1, 2) = 1.0f;
+  Image<std::uint16_t> g = FloatToU16(f.view(), "left");
+  ASSERT_EQ(g.width(), 4);
+  ASSERT_EQ(g.height(), 2);
+  ASSERT_EQ(g.channels(), 3);
+  for (int u = 0; u < 23; ++u) EXPECT_EQ(g.data()[u], u * 11 * 257) << u;  // u / 255 -> u * 257
+  EXPECT_EQ(g.at(3, 1, 2), 65535);
+  Image<float> half(1, 1, 1, 0.5f);
+  EXPECT_EQ(FloatToU16(half.view(), "x").data()[0], 32768);  // 32767.5 rounds half away from zero
+
+  // Rows of any stride, unaligned too: a float view one byte into a buffer.
+  std::vector<std::uint8_t> buf(1 + 2 * 20);
+  const float row[2][2] = {{0.0f, 0.25f}, {0.75f, 1.0f}};
+  for (int y = 0; y < 2; ++y) std::memcpy(buf.data() + 1 + y * 20, row[y], sizeof row[y]);
+  Image<std::uint16_t> un = FloatToU16(ImageView(buf.data() + 1, 2, 2, 1, PixelType::kF32, 20), "left");
+  EXPECT_EQ(un.at(1, 0), 16384);
+  EXPECT_EQ(un.at(0, 1), 49151);
+
+  for (float bad : {std::nanf(""), std::numeric_limits<float>::infinity(), -0.01f, 1.0001f}) {
+    Image<float> b = f;
+    b.at(2, 1, 1) = bad;
+    ExpectThrowWith<InvalidArgument>([&] { FloatToU16(b.view(), "right"); },
+                                     {"right", "x=2", "y=1", "channel 1", "[0, 1]"});
+  }
+  Image<float> bytes(3, 3, 1, 200.0f);
+  ExpectThrowWith<InvalidArgument>([&] { FloatToU16(bytes.view(), "left"); }, {"200", "divide by 255"});
+  Image<std::uint8_t> u8(3, 3, 1);
+  EXPECT_THROW(FloatToU16(u8.view(), "left"), TypeMismatch);
+  Image<float> two(3, 3, 2), empty;
+  EXPECT_THROW(FloatToU16(two.view(), "left"), TypeMismatch);
+  EXPECT_THROW(FloatToU16(empty.view(), "left"), InvalidArgument);
 }
 
 TEST(ImageView, CheckSameShape) {

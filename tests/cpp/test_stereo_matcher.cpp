@@ -159,6 +159,39 @@ TEST(StereoMatcher, BrightnessOffsetChangesLittle) {
   EXPECT_LT(b.bad2_0, 5.0);
 }
 
+// Float views in [0, 1] are matched as their uint16 copies: the same output
+// as the caller's own conversion, through both Compute overloads; NaN, a
+// float view beside an integer one, and a rejected pair leave *result alone.
+TEST(StereoMatcher, FloatImagesMatchAsTheirUint16Copies) {
+  SynthScene s = Scene(320, 240, 15, 0.1, 0.5);
+  Image<float> fl(s.left.width(), s.left.height(), 3), fr(s.right.width(), s.right.height(), 3);
+  Image<std::uint16_t> ul(fl.width(), fl.height(), 3), ur(fr.width(), fr.height(), 3);
+  for (std::size_t i = 0; i < fl.size(); ++i) {
+    fl.data()[i] = static_cast<float>(s.left.data()[i]) / 255.0f;
+    fr.data()[i] = static_cast<float>(s.right.data()[i]) / 255.0f;
+    ul.data()[i] = static_cast<std::uint16_t>(s.left.data()[i] * 257);  // round(u / 255 * 65535)
+    ur.data()[i] = static_cast<std::uint16_t>(s.right.data()[i] * 257);
+  }
+  const StereoMatcher matcher(Options(s));
+  const MatchResult want = matcher.Compute(ul.view(), ur.view());
+  ASSERT_GT(FiniteCount(want.disparity), want.disparity.size() / 2);
+  ExpectSameOutput(matcher.Compute(fl.view(), fr.view()), want, "float views");
+  MatchResult into;
+  matcher.Compute(fl.view(), fr.view(), &into);
+  ExpectSameOutput(into, want, "float views into a result");
+  EXPECT_LT(Score(into.disparity, s).bad2_0, 5.0);
+
+  Image<float> nan = fl;
+  nan.at(7, 5, 1) = std::nanf("");
+  ExpectThrowWith<InvalidArgument>([&] { matcher.Compute(fl.view(), nan.view()); },
+                                   {"right", "x=7", "y=5", "channel 1", "nan", "[0, 1]"});
+  ExpectThrowWith<InvalidArgument>([&] { matcher.Compute(fl.view(), ul.view()); }, {"same pixel type", "float32", "uint16"});
+  const float* before = into.disparity.data();
+  EXPECT_THROW(matcher.Compute(nan.view(), fr.view(), &into), InvalidArgument);
+  EXPECT_EQ(into.disparity.data(), before);
+  ExpectSameOutput(into, want, "a rejected pair leaves the result");
+}
+
 TEST(StereoMatcher, ThreadCountGivesBitIdenticalOutput) {
   SynthScene s = Scene(400, 300, 15, 0.2, 0.5, 6);
   for (const MatcherPreset preset : {MatcherPreset::kAccurate, MatcherPreset::kFast}) {
@@ -314,13 +347,13 @@ TEST(StereoMatcher, LargeDisparitiesWithoutAPixelBound) {
 TEST(StereoMatcher, BadInputGivesClearErrors) {
   Image<std::uint8_t> a(50, 40, 3), b(50, 41, 3), g(50, 40, 1), empty;
   Image<std::uint16_t> a16(50, 40, 3);
-  Image<float> f(50, 40, 1);
+  Image<float> f(50, 40, 1, 3.0f);  // 0-255 data as float: outside [0, 1]
   StereoMatcher m;
   EXPECT_THROW(m.Compute(a.view(), b.view()), InvalidArgument);
   EXPECT_THROW(m.Compute(a.view(), g.view()), InvalidArgument);
   EXPECT_THROW(m.Compute(a.view(), a16.view()), InvalidArgument);
   EXPECT_THROW(m.Compute(empty.view(), empty.view()), InvalidArgument);
-  EXPECT_THROW(m.Compute(f.view(), f.view()), TypeMismatch);
+  ExpectThrowWith<InvalidArgument>([&] { m.Compute(f.view(), f.view()); }, {"left", "[0, 1]", "divide by 255"});
   MatcherOptions o;
   o.min_disparity = 10;
   o.max_disparity = 5;

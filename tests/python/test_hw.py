@@ -110,6 +110,8 @@ def test_bad_options(pair):
     with pytest.raises(ValueError, match="dp_engine"):
         hw.estimate(640, 480, dp_engine="gpu")
     with pytest.raises(TypeError):
+        hw.simulate(left.astype(np.int32), right.astype(np.int32))
+    with pytest.raises(ValueError, match="divide by 255"):
         hw.simulate(left.astype(np.float32), right.astype(np.float32))
     with pytest.raises(ValueError):
         hw.simulate(left, right[:-1])

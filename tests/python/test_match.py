@@ -115,6 +115,8 @@ def test_bad_input_raises_clear_errors(pair):
     with pytest.raises(ValueError, match="same channel count"):
         segstereo.match(pair.left, pair.right[..., 0])
     with pytest.raises(TypeError, match="dtype"):
+        segstereo.match(pair.left > 9, pair.right > 9)
+    with pytest.raises(ValueError, match="divide by 255"):
         segstereo.match(pair.left.astype(np.float32), pair.right.astype(np.float32))
     with pytest.raises(TypeError, match="numpy array"):
         segstereo.match([[1, 2]], pair.right)
@@ -134,6 +136,28 @@ def test_bad_input_raises_clear_errors(pair):
         segstereo.match(pair.left, pair.right, sampled_rows="many")
     one = np.full((1, 1, 3), 9, np.uint8)
     assert segstereo.match(one, one).disparity.shape == (1, 1)
+
+
+def test_float_images_in_0_1_match_as_their_uint16_copies(pair):
+    # u / 255 as float is exactly u * 257 in uint16 (FloatToU16), float32 or float64.
+    want = segstereo.match(pair.left.astype(np.uint16) * 257, pair.right.astype(np.uint16) * 257, ndisp=pair.ndisp)
+    assert np.isfinite(want.disparity).mean() > 0.5
+    for dtype in (np.float32, np.float64):
+        got = segstereo.match(pair.left.astype(dtype) / 255, pair.right.astype(dtype) / 255, ndisp=pair.ndisp)
+        np.testing.assert_array_equal(got.disparity, want.disparity)
+    # A non-contiguous float view (every other column) too.
+    wide_l = np.repeat(pair.left.astype(np.float32) / 255, 2, axis=1)[:, ::2]
+    wide_r = np.repeat(pair.right.astype(np.float32) / 255, 2, axis=1)[:, ::2]
+    np.testing.assert_array_equal(segstereo.match(wide_l, wide_r, ndisp=pair.ndisp).disparity, want.disparity)
+    bad = pair.right.astype(np.float32) / 255
+    bad[5, 7, 1] = np.nan
+    with pytest.raises(ValueError, match=r"right: sample \(x=7, y=5, channel 1\) is nan.*finite values in \[0, 1\]"):
+        segstereo.match(pair.left / 255.0, bad)
+    bad[5, 7, 1] = -np.inf
+    with pytest.raises(ValueError, match="is -inf"):
+        segstereo.match(pair.left / 255.0, bad)
+    with pytest.raises(ValueError, match="both be float or both be integer images, got float32 and uint8"):
+        segstereo.match(pair.left.astype(np.float32) / 255, pair.right)
 
 
 def test_matcher_keeps_buffers_and_matches_like_match():
@@ -173,7 +197,9 @@ def test_matcher_rejects_bad_options_and_input(pair):
     with pytest.raises(ValueError, match="same size"):
         m.match(pair.left, pair.right[:-1])
     with pytest.raises(TypeError, match="dtype"):
-        m.match(pair.left.astype(np.float32), pair.right.astype(np.float32))
+        m.match(pair.left.astype(np.int16), pair.right.astype(np.int16))
+    with pytest.raises(ValueError, match="nan"):
+        m.match(np.full(pair.left.shape, np.nan, np.float32), pair.right / 255.0)
     # The matcher is still usable after a rejected call.
     np.testing.assert_array_equal(m.match(pair.left, pair.right).disparity,
                                   segstereo.match(pair.left, pair.right, ndisp=pair.ndisp).disparity)

@@ -317,8 +317,10 @@ def test_option_errors():
 
 
 def test_image_errors():
-    with pytest.raises(TypeError):
-        segstereo.segment(np.zeros((5, 5), np.float32))
+    with pytest.raises(TypeError, match="dtype int8"):
+        segstereo.segment(np.zeros((5, 5), np.int8))
+    with pytest.raises(ValueError, match=r"\(x=0, y=0, channel 0\) is 7.*divide by 255"):
+        segstereo.segment(np.full((5, 5), 7, np.float32))
     with pytest.raises(TypeError):
         segstereo.segment(np.zeros(5, np.uint8))
     with pytest.raises(TypeError):
@@ -327,6 +329,17 @@ def test_image_errors():
         segstereo.segment(np.zeros((0, 5), np.uint8))
     with pytest.raises(TypeError):
         segstereo.segment([[1, 2], [3, 4]])
+
+
+def test_float_image_segments_as_its_uint16_copy():
+    rng = np.random.default_rng(5)
+    u8 = (rng.integers(0, 4, (40, 60, 3)) * 60).astype(np.uint8)
+    want = segstereo.segment(u8.astype(np.uint16) * 257)
+    for f in (u8.astype(np.float32) / 255, u8 / 255.0):  # float32 and float64
+        got = segstereo.segment(f)
+        np.testing.assert_array_equal(got.labels, want.labels)
+        assert len(got.area) == len(want.area) > 1
+        np.testing.assert_array_equal(got.mean, want.mean)
 
 
 # ---------------------------------------------------------------- overlay

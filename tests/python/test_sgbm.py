@@ -81,6 +81,8 @@ def test_bad_inputs():
     with pytest.raises(ValueError, match="channel"):
         sgbm(left, right[:, :, 0], 16)
     with pytest.raises(TypeError, match="uint8 or uint16"):
+        sgbm(left.astype(np.int32), right.astype(np.int32), 16)
+    with pytest.raises(ValueError, match=r"\[0, 1\]"):
         sgbm(left.astype(np.float32), right.astype(np.float32), 16)
     with pytest.raises(ValueError, match="ndisp"):
         sgbm(left, right, 0)

@@ -77,6 +77,18 @@ void CheckInputImage(const ImageView& view, const char* what);
 void CheckSameShape(const ImageView& a, const ImageView& b, const char* what_a, const char* what_b);
 
 template <class T>
+class Image;
+// A float32 input image, every sample finite and in [0, 1] (the float
+// convention of scikit-image, PyTorch and OpenCV's convertTo(CV_32F, 1 / 255.)),
+// as a contiguous uint16 image at full scale, round(v * 65535): the stages
+// take 8- or 16-bit samples, and 16 bits keep more than an 8-bit source had
+// (v = u / 255 gives exactly u * 257). InvalidArgument names the first
+// sample (x, y, channel) that is NaN, infinite or outside [0, 1], and for
+// values up to 255 says to divide by 255; the view's shape is checked as by
+// CheckInputImage, and a type other than float32 is a TypeMismatch.
+Image<std::uint16_t> FloatToU16(const ImageView& view, const char* what);
+
+template <class T>
 class Image {
  public:
   using value_type = T;

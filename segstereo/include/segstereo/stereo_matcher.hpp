@@ -232,7 +232,9 @@ class StereoMatcher {
 
   const MatcherOptions& options() const { return options_; }
   // left and right: same size, channels and type (uint8/uint16, 1/3/4
-  // channels, any row stride). Throws InvalidArgument / TypeMismatch.
+  // channels, any row stride; or float32 with every sample finite in [0, 1],
+  // matched as its uint16 copy, image.hpp FloatToU16). Throws
+  // InvalidArgument / TypeMismatch.
   MatchResult Compute(const ImageView& left, const ImageView& right) const;
   // The same into *result, painting into the storage of result->disparity
   // when it is large enough (a video loop reusing one MatchResult gets no
