@@ -117,7 +117,12 @@ ArrayImage ToInputImage(const py::handle& obj, const char* what) {
     py::array f32 = py::reinterpret_steal<py::array>(
         py::module_::import("numpy").attr("asarray")(obj, py::dtype::of<float>()).release());
     const ArrayImage f = ToView(f32, what, {PixelType::kF32}, true);
-    py::array u16 = ToNumpy(FloatToU16(f.view, what));
+    Image<std::uint16_t> converted;
+    {
+      py::gil_scoped_release release;  // f holds the samples; no Python object is touched
+      converted = FloatToU16(f.view, what);
+    }
+    py::array u16 = ToNumpy(std::move(converted));
     return ToView(u16, what, {PixelType::kU16}, true);
   }
   ArrayImage img = ToImageView(obj, what, false);

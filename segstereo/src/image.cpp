@@ -4,6 +4,10 @@
 #include <cstring>
 #include <sstream>
 
+#if defined(__SSE4_1__)
+#include <smmintrin.h>
+#endif
+
 namespace segstereo {
 
 std::size_t BytesPerSample(PixelType type) {
@@ -62,19 +66,46 @@ Image<std::uint16_t> FloatToU16(const ImageView& view, const char* what) {
   for (int y = 0; y < view.height; ++y) {
     const std::uint8_t* in = view.data + static_cast<std::ptrdiff_t>(y) * view.stride;
     std::uint16_t* o = out.row(y);
-    for (std::size_t k = 0; k < n; ++k) {
+    // v * 65535 is exact in double (24 + 16 bits), + 0.5 then truncation is
+    // round(), halves up, for v >= 0. A bad sample (NaN fails both
+    // comparisons) is written as 0 and only sets the flag: the row is
+    // searched for it afterwards, for the message.
+    bool bad = false;
+    std::size_t k = 0;
+#if defined(__SSE4_1__)
+    {  // four samples at a time (GCC does not vectorise the float clamp itself)
+      const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+      const __m128d scale = _mm_set1_pd(65535.0), half = _mm_set1_pd(0.5);
+      __m128 flags = zero;
+      for (; k + 4 <= n; k += 4) {
+        const __m128 v = _mm_loadu_ps(reinterpret_cast<const float*>(in + k * sizeof(float)));
+        flags = _mm_or_ps(flags, _mm_or_ps(_mm_cmpnge_ps(v, zero), _mm_cmpgt_ps(v, one)));  // NaN: not >= 0
+        const __m128 c = _mm_min_ps(_mm_max_ps(v, zero), one);  // maxps gives its second operand for NaN: 0
+        const __m128i lo = _mm_cvttpd_epi32(_mm_add_pd(_mm_mul_pd(_mm_cvtps_pd(c), scale), half));
+        const __m128i hi = _mm_cvttpd_epi32(_mm_add_pd(_mm_mul_pd(_mm_cvtps_pd(_mm_movehl_ps(c, c)), scale), half));
+        _mm_storel_epi64(reinterpret_cast<__m128i*>(o + k), _mm_packus_epi32(_mm_unpacklo_epi64(lo, hi), lo));
+      }
+      bad = _mm_movemask_ps(flags) != 0;
+    }
+#endif
+    for (; k < n; ++k) {
       float v;
       std::memcpy(&v, in + k * sizeof(float), sizeof v);  // a C++ caller's rows need not be aligned
-      // One test for NaN, infinities and the range; the message is built only on failure.
-      if (!(v >= 0.0f && v <= 1.0f)) {
-        std::ostringstream s;
-        s << what << ": sample (x=" << k / static_cast<std::size_t>(view.channels) << ", y=" << y
-          << ", channel " << k % static_cast<std::size_t>(view.channels) << ") is " << v
-          << "; float images must hold finite values in [0, 1]";
-        if (v > 1.0f && v <= 255.0f) s << " (8-bit data as float: divide by 255)";
-        throw InvalidArgument(s.str());
-      }
-      o[k] = static_cast<std::uint16_t>(std::lround(static_cast<double>(v) * 65535.0));
+      const bool ok = v >= 0.0f && v <= 1.0f;
+      bad |= !ok;
+      o[k] = static_cast<std::uint16_t>(static_cast<double>(ok ? v : 0.0f) * 65535.0 + 0.5);
+    }
+    if (!bad) continue;
+    for (std::size_t k = 0; k < n; ++k) {  // the first bad sample of the row, for the message
+      float v;
+      std::memcpy(&v, in + k * sizeof(float), sizeof v);
+      if (v >= 0.0f && v <= 1.0f) continue;
+      std::ostringstream s;
+      s << what << ": sample (x=" << k / static_cast<std::size_t>(view.channels) << ", y=" << y << ", channel "
+        << k % static_cast<std::size_t>(view.channels) << ") is " << v
+        << "; float images must hold finite values in [0, 1]";
+      if (v > 1.0f && v <= 255.0f) s << " (8-bit data as float: divide by 255)";
+      throw InvalidArgument(s.str());
     }
   }
   return out;

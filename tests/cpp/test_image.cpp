@@ -87,6 +87,26 @@ TEST(Image, FloatToU16ScalesExactlyAndNamesBadSamples) {
     ExpectThrowWith<InvalidArgument>([&] { FloatToU16(b.view(), "right"); },
                                      {"right", "x=2", "y=1", "channel 1", "[0, 1]"});
   }
+  // The vectorised rows against the definition, round(v * 65535) with
+  // halves up, on rows of 4k + 3 samples (a scalar tail); bad samples in
+  // both parts are found.
+  Image<float> r(7, 5, 1);
+  std::uint32_t state = 12345;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    state = state * 1664525u + 1013904223u;
+    r.data()[i] = static_cast<float>(state >> 8) / static_cast<float>(1u << 24);
+  }
+  r.at(0, 0) = 0.0f;
+  r.at(1, 0) = 1.0f;
+  r.at(2, 0) = 0.5f / 65535.0f;  // about a half: either neighbour, as the double product says
+  Image<std::uint16_t> q = FloatToU16(r.view(), "left");
+  for (std::size_t i = 0; i < r.size(); ++i)
+    EXPECT_EQ(q.data()[i], static_cast<std::uint16_t>(static_cast<double>(r.data()[i]) * 65535.0 + 0.5)) << i;
+  for (int x : {1, 6}) {  // in the four-sample part, in the tail
+    Image<float> b = r;
+    b.at(x, 3) = std::nanf("");
+    ExpectThrowWith<InvalidArgument>([&] { FloatToU16(b.view(), "left"); }, {"x=" + std::to_string(x), "y=3", "nan"});
+  }
   Image<float> bytes(3, 3, 1, 200.0f);
   ExpectThrowWith<InvalidArgument>([&] { FloatToU16(bytes.view(), "left"); }, {"200", "divide by 255"});
   Image<std::uint8_t> u8(3, 3, 1);
