@@ -203,3 +203,17 @@ def test_speed_paired_reports_a_ratio_per_thread_count(tmp_path, capsys):
     with pytest.raises(SystemExit) as e:
         mod.main(["--data", str(tmp_path / "none")])
     assert e.value.code == 2
+
+
+def test_float_input_benchmark_pairs_the_calls_and_checks_equality(tmp_path, capsys):
+    mod = _script("float_input")
+    _tiny_h_pair(tmp_path)
+    assert mod.main(["--data", str(tmp_path), "--scale", "1", "--threads", "1", "--calls", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "160x120, 1 thread(s), 2 pairs of calls" in out
+    rows = [ln.rstrip(" |").split(" | ") for ln in out.splitlines() if ln.startswith(("| uint16 |", "| float32 |"))]
+    assert len(rows) == 2 and all(float(r[1]) >= float(r[2]) > 0 for r in rows)  # median >= min > 0
+    assert "paired float32 - uint16: median" in out and "output identical" in out
+    with pytest.raises(SystemExit) as e:
+        mod.main(["--data", str(tmp_path), "--calls", "0"])
+    assert e.value.code == 2
