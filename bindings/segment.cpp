@@ -194,6 +194,13 @@ void BindSegment(py::module_& m) {
             py::object arr = rows;
             if (py::isinstance<py::array>(rows) && py::reinterpret_borrow<py::array>(rows).ndim() == 1)
               arr = rows.attr("reshape")(1, -1);
+            // Float rows become uint16 (ToInputImage): say so rather than
+            // report uint16 rows to a segmenter made for uint8.
+            if (py::isinstance<py::array>(arr) && py::reinterpret_borrow<py::array>(arr).dtype().kind() == 'f' &&
+                self.type() != PixelType::kU16)
+              throw TypeMismatch(std::string("rows: float rows are used as uint16 (round(v * 65535)); the segmenter "
+                                             "was made for ") +
+                                 PixelTypeName(self.type()) + ": make it with dtype uint16");
             ArrayImage in = ToInputImage(arr, "rows");
             py::gil_scoped_release release;
             self.PushRows(in.view);

@@ -281,6 +281,14 @@ def test_line_segmenter_errors():
         ls.finish()                                 # twice
     with pytest.raises(TypeError):
         segstereo.LineSegmenter(8, 1, np.float32)
+    # Float rows (in [0, 1]) are uint16 rows: a uint8 segmenter says so.
+    ls8 = segstereo.LineSegmenter(8, 1, np.uint8)
+    with pytest.raises(TypeError, match="float rows are used as uint16.*made for uint8.*dtype uint16"):
+        ls8.push_rows(np.zeros(8, np.float32))
+    ls16 = segstereo.LineSegmenter(8, 1, np.uint16, height=2)
+    ls16.push_rows(np.full((2, 8), 0.5, np.float32))
+    ls16.finish()
+    assert ls16.take().area.sum() == 16
     with pytest.raises(TypeError):
         segstereo.LineSegmenter(8, 2, np.uint8)
     with pytest.raises(ValueError):
