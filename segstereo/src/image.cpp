@@ -1,6 +1,5 @@
 #include "segstereo/image.hpp"
 
-#include <cmath>
 #include <cstring>
 #include <sstream>
 
